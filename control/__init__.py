@@ -1,0 +1,1 @@
+"""Driver interfaces, the approach planner, workspace checks, the sequencer and navigation."""

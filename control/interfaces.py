@@ -1,0 +1,265 @@
+"""Driver interfaces that the twin (`sim`) and the real robot (`hardware`) both implement.
+
+`control` talks to drivers only through these Protocols. Every driver is a context manager:
+entering connects (or, in the twin, binds to the physics), leaving stops motion and releases it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+from types import TracebackType
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RGBDFrame:
+    """One aligned capture of the wrist camera.
+
+    Attributes:
+        depth: (H, W) float32 depth along the optical axis [m]; 0 where the camera returned no depth.
+        rgb: (H, W, 3) uint8 colour registered to the depth pixels, or None when not captured.
+        K: (3, 3) pinhole intrinsics of the depth image [px].
+        T_base_camera: (4, 4) pose of the depth optical frame (x right, y down, z forward) in the
+            arm's `base_link` frame [m].
+        stamp: capture time [s] (simulation time in the twin, wall clock on hardware).
+        segmentation: (H, W) int32 ground-truth object id per pixel, twin only (-1 for none).
+    """
+
+    depth: np.ndarray
+    rgb: np.ndarray | None
+    K: np.ndarray
+    T_base_camera: np.ndarray
+    stamp: float
+    segmentation: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.depth.ndim != 2:
+            raise ValueError(f"depth must be (H, W), got shape {self.depth.shape}")
+        if self.rgb is not None and self.rgb.shape != (*self.depth.shape, 3):
+            raise ValueError(f"rgb must be {(*self.depth.shape, 3)}, got {self.rgb.shape}")
+        if self.K.shape != (3, 3) or self.T_base_camera.shape != (4, 4):
+            raise ValueError("K must be (3, 3) and T_base_camera (4, 4)")
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Image size as (height, width) [px]."""
+        return (int(self.depth.shape[0]), int(self.depth.shape[1]))
+
+
+@dataclass(frozen=True)
+class JointTrajectory:
+    """A time-parameterised joint-space path.
+
+    Attributes:
+        times: (T,) strictly increasing time stamps from 0 [s].
+        positions: (T, 6) joint angles in Kinova's convention [rad].
+        velocities: (T, 6) joint velocities [rad/s].
+    """
+
+    times: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+
+    def __post_init__(self) -> None:
+        n = len(self.times)
+        if n < 1 or self.positions.shape[0] != n or self.velocities.shape != self.positions.shape:
+            raise ValueError(
+                f"trajectory arrays disagree: times {self.times.shape}, positions "
+                f"{self.positions.shape}, velocities {self.velocities.shape}"
+            )
+        if n > 1 and np.any(np.diff(self.times) <= 0):
+            raise ValueError("trajectory times must be strictly increasing")
+        if not (np.all(np.isfinite(self.positions)) and np.all(np.isfinite(self.velocities))):
+            raise ValueError("trajectory contains NaN or inf")
+
+    @property
+    def duration(self) -> float:
+        """Duration of the trajectory [s]."""
+        return float(self.times[-1] - self.times[0])
+
+
+@dataclass(frozen=True)
+class FollowResult:
+    """What an arm driver did with a trajectory.
+
+    Attributes:
+        completed: True when the arm reached the last waypoint without being stopped.
+        max_tracking_error: largest joint-space deviation from the commanded path [rad].
+        final_positions: (6,) joint angles at the end [rad].
+        reason: empty on success, otherwise why the motion ended early.
+    """
+
+    completed: bool
+    max_tracking_error: float
+    final_positions: np.ndarray
+    reason: str = ""
+
+
+class EndEffectorState(str, Enum):
+    """States of the end-effector firmware's state machine."""
+
+    DISARMED = "disarmed"
+    ARMED = "armed"
+    READY = "ready"
+    CUTTING = "cutting"
+    RESETTING = "resetting"
+    STOPPED = "stopped"
+    FAULT = "fault"
+
+
+@dataclass(frozen=True)
+class EndEffectorStatus:
+    """A status report from the end-effector controller.
+
+    Attributes:
+        state: the firmware's state.
+        ready: True when a cut may be commanded now.
+        detail: free text from the device (fault reason, pressure, servo angle).
+    """
+
+    state: EndEffectorState
+    ready: bool
+    detail: str = ""
+
+
+@dataclass(frozen=True)
+class Odometry:
+    """Planar pose and twist of the mobile base in its odometry frame.
+
+    Attributes:
+        x, y: position [m]; yaw: heading [rad]; v: forward speed [m/s]; w: yaw rate [rad/s].
+        stamp: time [s].
+    """
+
+    x: float
+    y: float
+    yaw: float
+    v: float
+    w: float
+    stamp: float
+
+
+@dataclass(frozen=True)
+class GnssFix:
+    """A GNSS position fix (WGS-84).
+
+    Attributes:
+        latitude, longitude: [deg]; altitude: [m]; horizontal_std: 1-sigma error [m]; stamp: [s].
+    """
+
+    latitude: float
+    longitude: float
+    altitude: float
+    horizontal_std: float
+    stamp: float
+
+
+@runtime_checkable
+class Driver(Protocol):
+    """A device connection usable as a context manager."""
+
+    def __enter__(self) -> Driver: ...
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None: ...
+
+
+@runtime_checkable
+class Camera(Driver, Protocol):
+    """The wrist RGB-D camera."""
+
+    def capture(self, with_rgb: bool = True) -> RGBDFrame:
+        """Returns one aligned depth (and optionally colour) frame."""
+        ...
+
+
+@runtime_checkable
+class Arm(Driver, Protocol):
+    """The 6-DOF arm."""
+
+    def joint_positions(self) -> np.ndarray:
+        """Returns (6,) measured joint angles [rad]."""
+        ...
+
+    def follow(self, trajectory: JointTrajectory) -> FollowResult:
+        """Executes a trajectory and blocks until it ends or is stopped."""
+        ...
+
+    def stop(self) -> None:
+        """Stops motion immediately and holds the current pose."""
+        ...
+
+    def named_pose(self, name: str) -> np.ndarray:
+        """Returns (6,) joint angles of a named pose such as 'home' [rad]."""
+        ...
+
+
+@runtime_checkable
+class EndEffector(Driver, Protocol):
+    """A leaf-cutting end-effector behind its microcontroller."""
+
+    def status(self) -> EndEffectorStatus:
+        """Returns the current state as reported by the controller."""
+        ...
+
+    def arm(self) -> EndEffectorStatus:
+        """Arms the cutter (safety interlock off)."""
+        ...
+
+    def disarm(self) -> EndEffectorStatus:
+        """Disarms the cutter."""
+        ...
+
+    def cut(self) -> EndEffectorStatus:
+        """Fires one cut; refused unless ready."""
+        ...
+
+    def stop(self) -> EndEffectorStatus:
+        """Forces the safe stop state."""
+        ...
+
+
+@runtime_checkable
+class Base(Driver, Protocol):
+    """The mobile base."""
+
+    def command_velocity(self, v: float, w: float) -> tuple[float, float]:
+        """Commands forward speed v [m/s] and yaw rate w [rad/s]; returns what was sent (clipped)."""
+        ...
+
+    def odometry(self) -> Odometry:
+        """Returns the latest odometry."""
+        ...
+
+
+@runtime_checkable
+class Gnss(Driver, Protocol):
+    """A GNSS receiver."""
+
+    def fix(self) -> GnssFix | None:
+        """Returns the latest fix, or None when there is none."""
+        ...
+
+
+__all__ = [
+    "Arm",
+    "Base",
+    "Camera",
+    "Driver",
+    "EndEffector",
+    "EndEffectorState",
+    "EndEffectorStatus",
+    "FollowResult",
+    "Gnss",
+    "GnssFix",
+    "JointTrajectory",
+    "Odometry",
+    "RGBDFrame",
+]

@@ -1,0 +1,1 @@
+"""Real-robot drivers behind the `control.interfaces` Protocols, the serial protocol, firmware."""

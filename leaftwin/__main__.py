@@ -1,0 +1,7 @@
+"""Runs the CLI: `python -m leaftwin ...`."""
+
+import sys
+
+from leaftwin.cli import main
+
+sys.exit(main())

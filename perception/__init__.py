@@ -1,0 +1,1 @@
+"""Perception: leaf detection and pose (`perception.leaf`) and infant reaching recognition."""
