@@ -19,7 +19,7 @@ class RGBDFrame:
     """One aligned capture of the wrist camera.
 
     Attributes:
-        depth: (H, W) float32 depth along the optical axis [m]; 0 where the camera returned no depth.
+        depth: (H, W) float32 depth along the optical axis [m]; 0 where there was no return.
         rgb: (H, W, 3) uint8 colour registered to the depth pixels, or None when not captured.
         K: (3, 3) pinhole intrinsics of the depth image [px].
         T_base_camera: (4, 4) pose of the depth optical frame (x right, y down, z forward) in the
@@ -231,7 +231,7 @@ class Base(Driver, Protocol):
     """The mobile base."""
 
     def command_velocity(self, v: float, w: float) -> tuple[float, float]:
-        """Commands forward speed v [m/s] and yaw rate w [rad/s]; returns what was sent (clipped)."""
+        """Commands speed v [m/s] and yaw rate w [rad/s]; returns what was sent (clipped)."""
         ...
 
     def odometry(self) -> Odometry:

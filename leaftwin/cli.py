@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import os
 import pkgutil
 import sys
 from collections.abc import Sequence
 
 import leaftwin.commands
+from sim.system_libs import MissingSystemLibrary, explain_load_error
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -27,7 +27,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Parses `argv` and runs the chosen subcommand; returns its exit code."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
     parser = build_parser()
     args = parser.parse_args(argv)
     if not hasattr(args, "func"):
@@ -35,6 +34,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args))
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, FileNotFoundError, MissingSystemLibrary) as error:
         print(f"leaftwin {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except (ImportError, OSError) as error:
+        explained = explain_load_error(error)
+        if explained is None:
+            raise
+        print(f"leaftwin {args.command}: error: {explained}", file=sys.stderr)
         return 2

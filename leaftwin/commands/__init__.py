@@ -1,1 +1,1 @@
-"""CLI subcommands; each module defines `register(subparsers)` and is discovered by `leaftwin.cli`."""
+"""CLI subcommands: each module defines `register(subparsers)`; `leaftwin.cli` finds them."""
