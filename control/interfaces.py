@@ -98,7 +98,7 @@ class FollowResult:
     reason: str = ""
 
 
-class EndEffectorState(str, Enum):
+class EndEffectorState(str, Enum):  # noqa: UP042 (StrEnum needs Python 3.11)
     """States of the end-effector firmware's state machine."""
 
     DISARMED = "disarmed"

@@ -1,0 +1,214 @@
+"""The approach planner: the opening to an offset pose beyond the leaf tip, then straight in.
+
+Search order for one roll of the opening about the approach axis (the nearer roll first):
+the IK from q_start to the offset pose, then IK from the reachability map's nearest samples to the
+offset pose, then IK to the final pose from its nearest samples followed by the line traced
+backwards. Each gives an approach line; the first whose transit and timed path pass the checks
+wins. The transit is the joint-space line when it is collision-free, else a collision-avoiding
+joint move.
+
+How each failure is measured:
+- UNREACHABLE: the offset or final pose lies outside the reachability map, or the IK settles
+  short of the target with no limit active.
+- JOINT_LIMIT: a joint leaves its range after an integration step, the IK stalls with a joint at
+  its limit margin, or the timed trajectory enters a joint's limit margin.
+- COLLISION: the start is in contact, the IK stalls with a geom pair at the collision margin, or a
+  configuration of the timed trajectory penetrates (MuJoCo contact between robot and obstacle, or
+  robot and itself).
+- APPROACH_DEVIATES: during the straight approach the opening leaves the line (2 mm, 2 deg) or
+  misses the final pose (2 mm, 1 deg) with no collision or joint limit holding it back.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import replace
+
+import mujoco
+import numpy as np
+
+from control.ik import IkResult, OpeningIk
+from control.leaf_target import LeafTarget, approach_frames, rotation_angle
+from control.plan_checks import PathChecker
+from control.plan_config import PlanConfig, PlanFailure
+from control.plan_result import ApproachPlan
+from control.robot_spec import RobotSpec
+from control.trajectory import concatenate, decimate, time_parameterize
+from control.workspace import ReachabilityMap
+
+__all__ = ["ApproachPlan", "ApproachPlanner", "LeafTarget", "PlanConfig", "PlanFailure",
+           "RobotSpec", "plan_approach"]
+
+
+class ApproachPlanner:
+    """Plans approaches on one planning model; the mink tasks and limits are built once."""
+
+    def __init__(self, model: mujoco.MjModel, spec: RobotSpec, config: PlanConfig | None = None,
+                 workspace: ReachabilityMap | None = None) -> None:
+        """Binds the planner to a model.
+
+        Args:
+            model: the planning model (see `control.robot_spec`).
+            spec: its `RobotSpec`.
+            config: planner settings; defaults if None.
+            workspace: reachability map for the candidate check; built from the model if None.
+        """
+        self.model, self.spec = model, spec
+        self.config = config or PlanConfig()
+        self.ik = OpeningIk(model, spec, self.config)
+        self.checker = PathChecker(model, spec, self.config)
+        self.workspace = workspace or ReachabilityMap.build(model, spec)
+        self._continuous = np.isinf(self.ik.upper)
+
+    def plan(self, q_start: np.ndarray, leaf: LeafTarget) -> ApproachPlan:
+        """Plans from `q_start` [rad] to enclose `leaf`; a failed plan is returned, not raised.
+
+        Raises:
+            ValueError: q_start is not six finite angles inside the joint ranges.
+            TypeError: leaf is not a LeafTarget.
+        """
+        q_start = self._checked_start(q_start)
+        if not isinstance(leaf, LeafTarget):
+            raise TypeError(f"leaf must be a LeafTarget, got {type(leaf).__name__}")
+        start_iterations, failures = self.ik.iterations, []
+        for flip in self._flip_order(q_start, leaf):
+            T_final, T_offset = approach_frames(leaf, self.spec.cutter_depth,
+                                                self.config.cut_margin, flip)
+            plan = self._plan_pose(q_start, T_offset, T_final)
+            if plan.success:
+                failures = [plan]
+                break
+            failures.append(plan)
+        best = max(failures, key=lambda p: p.stage)
+        return replace(best, ik_iterations=self.ik.iterations - start_iterations)
+
+    def _checked_start(self, q_start: np.ndarray) -> np.ndarray:
+        q = np.asarray(q_start, dtype=float)
+        if q.shape != (6,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"q_start must be six finite joint angles [rad], got {q_start!r}")
+        outside = np.flatnonzero((q < self.ik.lower) | (q > self.ik.upper))
+        if outside.size:
+            names = [self.spec.joint_names[i] for i in outside]
+            raise ValueError(f"q_start is outside the joint ranges of {names}")
+        return q
+
+    def _flip_order(self, q_start: np.ndarray, leaf: LeafTarget) -> list[int]:
+        """Both rolls about the approach axis, the one nearer the start orientation first."""
+        self.ik.configuration.update(q_start)
+        R_now = self.ik.configuration.data.site_xmat[self.spec.opening_id].reshape(3, 3).copy()
+        angles = {}
+        for flip in (1, -1):
+            T_final, _ = approach_frames(leaf, self.spec.cutter_depth, 0.0, flip)
+            angles[flip] = rotation_angle(R_now, T_final[:3, :3])
+        order = sorted(angles, key=angles.get)
+        return order if self.config.try_both_flips else order[:1]
+
+    def _plan_pose(self, q_start: np.ndarray, T_offset: np.ndarray,
+                   T_final: np.ndarray) -> ApproachPlan:
+        targets = dict(T_base_opening_offset=T_offset, T_base_opening_final=T_final)
+        outside = self.workspace.outside(T_offset, T_final)
+        if outside:
+            return ApproachPlan(False, PlanFailure.UNREACHABLE, outside, **targets)
+        if not self.checker.collision_free(q_start):
+            detail = f"q_start is in collision: {self.checker.last_contact}"
+            return ApproachPlan(False, PlanFailure.COLLISION, detail, **targets)
+        failures = []
+        for stage, line in self._approach_lines(q_start, T_offset, T_final):
+            if not line.converged:
+                failures.append(_failed(line, ("offset pose: ", "approach: ")[stage - 1],
+                                        targets, stage))
+                continue
+            transit = self._transit(q_start, line.path[0])
+            if not transit.converged:
+                failures.append(_failed(transit, "transit: ", targets, 3, q_offset=line.path[0]))
+                continue
+            plan = self._timed(transit, line, targets)
+            if plan.success:
+                return plan
+            failures.append(plan)
+        return max(failures, key=lambda p: p.stage)
+
+    def _approach_lines(self, q_start: np.ndarray, T_offset: np.ndarray,
+                        T_final: np.ndarray) -> Iterator[tuple[int, IkResult]]:
+        """Yields (stage, result): stage 1 for a failed offset IK, 2 for an approach line."""
+        cfg, ik = self.config, self.ik
+        first = ik.reach(q_start, T_offset, cfg.max_transit_iterations)
+        yield (2, ik.follow_line(first.path[-1], T_offset, T_final)) if first.converged else (
+            1, first)
+        for seed in self.workspace.seeds(T_offset, cfg.seed_count):
+            offset = ik.reach(seed, T_offset, cfg.seed_iterations)
+            if offset.converged:
+                q_offset = _unwrap_near(offset.path[-1], q_start, self._continuous)
+                yield 2, ik.follow_line(q_offset, T_offset, T_final)
+        for seed in self.workspace.seeds(T_final, cfg.seed_count):
+            final = ik.reach(seed, T_final, cfg.seed_iterations)
+            if final.converged:
+                q_final = _unwrap_near(final.path[-1], q_start, self._continuous)
+                back = _reversed(ik.follow_line(q_final, T_final, T_offset), final)
+                # Tracing back that fails says the offset is out of reach along the line: rank
+                # it with the offset-pose failures, not as a deviation of a reachable approach.
+                yield (2 if back.converged else 1), back
+
+    def _transit(self, q_start: np.ndarray, q_offset: np.ndarray) -> IkResult:
+        """Returns the transit to q_offset.
+
+        That is the joint-space line when it is collision-free, else a joint move bent by the
+        collision limits (decimated to smooth waypoints).
+        """
+        if not self.checker.collision_free(q_offset):
+            return IkResult([q_offset], PlanFailure.COLLISION, self.checker.last_contact)
+        if self.checker.segment_free(q_start, q_offset):
+            return IkResult([q_start, q_offset])
+        moved = self.ik.move_joints(q_start, q_offset, self.config.max_transit_iterations)
+        if moved.converged:
+            moved.path = list(decimate(np.array(moved.path), self.config.transit_spacing))
+        return moved
+
+    def _timed(self, transit: IkResult, line: IkResult, targets: dict) -> ApproachPlan:
+        cfg, spec = self.config, self.spec
+        first = time_parameterize(np.array(transit.path), spec.v_max, spec.a_max, cfg.control_dt,
+                                  grid_step=0.02)
+        second = time_parameterize(np.array(line.path), spec.v_max, spec.a_max, cfg.control_dt,
+                                   s=np.array(line.arc), s_dot_max=cfg.approach_speed,
+                                   grid_step=0.002)
+        trajectory = concatenate(first, second)
+        approach_start = len(first.times) - 1
+        common = dict(q_offset=line.path[0], q_final=line.path[-1],
+                      position_error=line.position_error,
+                      orientation_error=line.orientation_error, **targets)
+        reason, detail, deviation = self.checker.check(trajectory, approach_start, targets)
+        if reason is not PlanFailure.NONE:
+            return ApproachPlan(False, reason, detail, stage=4, line_deviation=deviation, **common)
+        return ApproachPlan(
+            True, PlanFailure.NONE, trajectory=trajectory, approach_start=approach_start,
+            line_deviation=deviation, transit_duration=first.duration,
+            approach_duration=second.duration, stage=5, **common,
+        )
+
+
+def _reversed(line: IkResult, final: IkResult) -> IkResult:
+    """A line traced from the final pose back to the offset, turned to run offset to final."""
+    if not line.converged:
+        return line
+    length = line.arc[-1]
+    return IkResult(path=line.path[::-1], arc=[length - a for a in line.arc[::-1]],
+                    position_error=final.position_error,
+                    orientation_error=final.orientation_error)
+
+
+def _failed(result: IkResult, prefix: str, targets: dict, stage: int, **extra) -> ApproachPlan:
+    return ApproachPlan(False, result.reason, prefix + result.detail, stage=stage,
+                        position_error=result.position_error,
+                        orientation_error=result.orientation_error, **targets, **extra)
+
+
+def _unwrap_near(q: np.ndarray, q_ref: np.ndarray, continuous: np.ndarray) -> np.ndarray:
+    """Shifts continuous joints by whole turns to lie within pi of q_ref [rad]."""
+    turns = np.round((q_ref - q) / (2.0 * np.pi))
+    return np.where(continuous, q + 2.0 * np.pi * turns, q)
+
+
+def plan_approach(model: mujoco.MjModel, spec: RobotSpec, q_start: np.ndarray, leaf: LeafTarget,
+                  config: PlanConfig | None = None) -> ApproachPlan:
+    """Plans one leaf with a fresh planner (build an `ApproachPlanner` once to plan many)."""
+    return ApproachPlanner(model, spec, config).plan(q_start, leaf)

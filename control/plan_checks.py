@@ -1,0 +1,93 @@
+"""Checks of a timed plan: joint ranges, penetration and the straight-line approach.
+
+The IK keeps its iterates clear of limits and obstacles; these checks judge what will actually be
+executed, the sampled trajectory, with MuJoCo's own collision detection.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from control.interfaces import JointTrajectory
+from control.leaf_target import line_deviation
+from control.plan_config import PlanConfig, PlanFailure
+from control.robot_spec import RobotSpec
+
+_LINE_STEP = 0.002  # distance along the approach between deviation checks [m]
+
+
+class PathChecker:
+    """Judges configurations and trajectories on one planning model."""
+
+    def __init__(self, model: mujoco.MjModel, spec: RobotSpec, config: PlanConfig) -> None:
+        self.model, self.spec, self.config = model, spec, config
+        self.data = mujoco.MjData(model)
+        limited = model.jnt_limited.astype(bool)
+        slack = config.joint_limit_margin - 1e-6
+        self.lower = np.where(limited, model.jnt_range[:, 0] + slack, -np.inf)
+        self.upper = np.where(limited, model.jnt_range[:, 1] - slack, np.inf)
+        self.last_contact = ""
+
+    def collision_free(self, q: np.ndarray) -> bool:
+        """True when no robot geom penetrates an obstacle or another robot geom at q."""
+        data = self.data
+        data.qpos[:] = q
+        mujoco.mj_kinematics(self.model, data)
+        mujoco.mj_collision(self.model, data)
+        if data.ncon == 0:
+            return True
+        contact = data.contact[0]
+        names = (self.model.geom(contact.geom1).name, self.model.geom(contact.geom2).name)
+        self.last_contact = f"{names[0]} vs {names[1]} ({contact.dist * 1e3:.1f} mm)"
+        return False
+
+    def segment_free(self, q_from: np.ndarray, q_to: np.ndarray) -> bool:
+        """True when the joint-space segment is collision-free at check_step resolution."""
+        n = max(2, int(np.ceil(np.max(np.abs(q_to - q_from)) / self.config.check_step)) + 1)
+        return all(self.collision_free(q) for q in np.linspace(q_from, q_to, n))
+
+    def check(self, trajectory: JointTrajectory, approach_start: int,
+              targets: dict) -> tuple[PlanFailure, str, tuple[float, float]]:
+        """Returns (reason, detail, (line distance [m], line angle [rad])) for a timed plan."""
+        positions = trajectory.positions
+        below, above = positions < self.lower, positions > self.upper
+        if below.any() or above.any():
+            joint = self.spec.joint_names[int(np.flatnonzero((below | above).any(axis=0))[0])]
+            return PlanFailure.JOINT_LIMIT, f"timed path brings {joint} within its limit margin", (
+                np.inf, np.inf)
+        for index in self._checkpoints(positions):
+            if not self.collision_free(positions[index]):
+                return PlanFailure.COLLISION, f"timed path at sample {index}: " + (
+                    self.last_contact), (np.inf, np.inf)
+        deviation = self._line(positions[approach_start:], targets)
+        cfg = self.config
+        if deviation[0] > cfg.line_position_tolerance or (
+                deviation[1] > cfg.line_orientation_tolerance):
+            detail = (f"timed approach deviates {deviation[0] * 1e3:.2f} mm, "
+                      f"{np.degrees(deviation[1]):.2f} deg from the line")
+            return PlanFailure.APPROACH_DEVIATES, detail, deviation
+        return PlanFailure.NONE, "", deviation
+
+    def _checkpoints(self, positions: np.ndarray) -> np.ndarray:
+        """Sample indices such that no joint moves more than check_step between them."""
+        step = np.max(np.abs(np.diff(positions, axis=0)), axis=1)
+        travel = np.concatenate([[0.0], np.cumsum(step)])
+        bucket = np.floor(travel / self.config.check_step)
+        first = np.flatnonzero(np.diff(bucket, prepend=-1.0) > 0)
+        return np.unique(np.concatenate([first, [len(positions) - 1]]))
+
+    def _line(self, positions: np.ndarray, targets: dict) -> tuple[float, float]:
+        T_offset, T_final = targets["T_base_opening_offset"], targets["T_base_opening_final"]
+        length = float(np.linalg.norm(T_final[:3, 3] - T_offset[:3, 3]))
+        n = int(np.clip(np.ceil(length / _LINE_STEP), 2, len(positions)))
+        picks = np.unique(np.linspace(0, len(positions) - 1, n).round().astype(int))
+        p = np.empty((len(picks), 3))
+        R = np.empty((len(picks), 3, 3))
+        site = self.spec.opening_id
+        for row, index in enumerate(picks):
+            self.data.qpos[:] = positions[index]
+            mujoco.mj_kinematics(self.model, self.data)
+            p[row] = self.data.site_xpos[site]
+            R[row] = self.data.site_xmat[site].reshape(3, 3)
+        return line_deviation(p, R, T_offset[:3, 3], T_final[:3, 3], T_final[:3, :3])

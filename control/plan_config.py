@@ -1,0 +1,103 @@
+"""Settings of the approach planner and the reasons a plan fails."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from enum import Enum
+
+
+class PlanFailure(str, Enum):  # noqa: UP042 (StrEnum needs Python 3.11)
+    """Why a plan failed; NONE on success. Each is measured, see `control.approach`."""
+
+    NONE = "none"
+    UNREACHABLE = "unreachable"
+    JOINT_LIMIT = "joint_limit"
+    COLLISION = "collision"
+    APPROACH_DEVIATES = "approach_deviates"
+
+
+@dataclass(frozen=True)
+class PlanConfig:
+    """Planner settings. Lengths in [m], angles in [rad], times in [s].
+
+    Attributes:
+        cut_margin: the cutter plane lies this far past the blade base along the petiole.
+        position_tolerance: largest accepted error of the offset and final opening poses.
+        orientation_tolerance: largest accepted orientation error of those poses.
+        line_position_tolerance: largest distance of the opening from the approach line.
+        line_orientation_tolerance: largest orientation deviation during the approach.
+        converge_position, converge_orientation: the IK iterates until inside these (tighter).
+        approach_step: spacing of the IK targets along the straight approach.
+        approach_speed: Cartesian speed cap of the opening on the straight approach [m/s].
+        max_step: largest joint change per IK iteration (the fastest joint's share) [rad].
+        reach_step: the same for the pose IK, which runs without the collision limit [rad].
+        ik_dt: the IK's integration step (a pseudo time that scales the per-step limits).
+        max_transit_iterations: IK iterations allowed to reach the offset pose.
+        seed_count: reachability-map samples tried as IK seeds when the IK from q_start fails.
+        seed_iterations: IK iterations allowed from each seed.
+        waypoint_iterations: IK iterations per approach target.
+        final_iterations: extra IK iterations at the final pose.
+        stall_iterations: iterations without 1 % progress after which the IK gives up.
+        orientation_cost, posture_cost: mink task costs (position cost is 1 per metre).
+        lm_damping: Levenberg-Marquardt damping of the frame task.
+        joint_limit_margin: minimum distance kept from joint limits (mink issue 109).
+        collision_min_distance: minimum clearance kept between colliding geoms.
+        collision_detection_distance: clearance below which a pair enters the collision limit.
+        collision_gain: mink collision-limit gain in (0, 1].
+        control_dt: sampling period of the output trajectory (the control rate).
+        transit_spacing: joint-space spacing of the IK iterates kept as transit waypoints [rad]
+            (fewer, smoother knots let the time-parameterisation run faster).
+        check_step: largest joint change between configurations checked for collisions.
+        try_both_flips: also try the opening rolled by 180 deg about the approach axis.
+    """
+
+    cut_margin: float = 0.005
+    position_tolerance: float = 0.002
+    orientation_tolerance: float = math.radians(1.0)
+    line_position_tolerance: float = 0.002
+    line_orientation_tolerance: float = math.radians(2.0)
+    converge_position: float = 0.0002
+    converge_orientation: float = math.radians(0.1)
+    approach_step: float = 0.015
+    approach_speed: float = 0.06
+    max_step: float = 0.05
+    reach_step: float = 0.2
+    ik_dt: float = 0.1
+    max_transit_iterations: int = 300
+    seed_count: int = 3
+    seed_iterations: int = 60
+    waypoint_iterations: int = 4
+    final_iterations: int = 20
+    stall_iterations: int = 15
+    orientation_cost: float = 0.5
+    posture_cost: float = 1e-2
+    lm_damping: float = 1e-3
+    joint_limit_margin: float = 0.02
+    collision_min_distance: float = 0.005
+    collision_detection_distance: float = 0.1
+    collision_gain: float = 0.85
+    control_dt: float = 0.01
+    transit_spacing: float = 0.15
+    check_step: float = 0.01
+    try_both_flips: bool = True
+
+    def __post_init__(self) -> None:
+        counts = ("max_transit_iterations", "seed_count", "seed_iterations",
+                  "waypoint_iterations", "final_iterations", "stall_iterations")
+        for field in fields(self):
+            value = getattr(self, field.name)
+            if field.name in ("try_both_flips", "cut_margin"):
+                continue
+            if field.name in counts:
+                if int(value) != value or value < 1:
+                    raise ValueError(f"PlanConfig.{field.name} must be a positive integer")
+            elif not (math.isfinite(value) and value > 0):
+                raise ValueError(
+                    f"PlanConfig.{field.name} must be positive and finite, got {value}")
+        if not (math.isfinite(self.cut_margin) and self.cut_margin >= 0):
+            raise ValueError(f"PlanConfig.cut_margin must be >= 0 [m], got {self.cut_margin}")
+        if self.collision_gain > 1:
+            raise ValueError("PlanConfig.collision_gain must lie in (0, 1]")
+        if self.collision_detection_distance <= self.collision_min_distance:
+            raise ValueError("collision_detection_distance must exceed collision_min_distance")
