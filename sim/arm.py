@@ -1,0 +1,134 @@
+"""The twin's arm driver: follows joint trajectories with the arm's MuJoCo position actuators.
+
+Named poses (Kinova angle convention) [rad]:
+- `home`: Kinova's home position, the arm model's keyframe.
+- `stow`: folded over the base for driving: joint_1 as at home, the upper arm leaning back over the
+  base (joint_2 3.36), the forearm folded onto it (joint_3 0.52, 0.19 rad off its limit) and the
+  wrist tucked in; the lowest-profile collision-free configuration of a 6 000-sample search over
+  joints 2-5 (score: largest horizontal radius of the robot's collision geoms plus half their
+  height), with at least 13 mm clearance for both end-effectors.
+- `field_right`: the depth camera looks level toward the robot's right (-y of the Husky and of the
+  arm base, which is mounted without rotation), upright, from about 0.65 m above the arm base:
+  an IK of the camera frame from home turned 64 deg on joint_1, so that a row's canopy beside the
+  robot fills the image as it drives; collision-free with 20 mm clearance for both end-effectors.
+Poses in `sim.poses.ARM_POSES` of the same name take precedence, so the scene and the driver agree.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from types import TracebackType
+
+import mujoco
+import numpy as np
+
+from control.interfaces import FollowResult, JointTrajectory
+
+NAMED_POSES: dict[str, tuple[float, ...]] = {
+    "home": (4.8046852, 2.92482, 1.002, 4.2031852, 1.4458, 1.3233),
+    "stow": (4.8047, 3.3633, 0.5175, 0.007, 1.0698, 1.3233),
+    "field_right": (5.8539, 1.6552, 0.4316, 3.6601, 1.2065, 1.2812),
+}
+DEFAULT_JOINTS = tuple(f"arm/joint_{i}" for i in range(1, 7))
+
+
+def _poses() -> dict[str, tuple[float, ...]]:
+    try:
+        from sim.poses import ARM_POSES
+    except ImportError:
+        return dict(NAMED_POSES)
+    return {**NAMED_POSES, **ARM_POSES}
+
+
+class SimArm:
+    """`control.interfaces.Arm` on MuJoCo position actuators, stepping the physics itself."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData,
+                 joint_names: tuple[str, ...] = DEFAULT_JOINTS,
+                 actuator_names: tuple[str, ...] | None = None,
+                 step: Callable[[], None] | None = None, settle_time: float = 0.3,
+                 start_tolerance: float = 0.05) -> None:
+        """Binds to the arm's joints and actuators by name.
+
+        Args:
+            model, data: the simulation holding the arm.
+            joint_names: the six arm joints; actuator_names: their position actuators (the joint
+                names if None).
+            step: advances the physics one timestep (mj_step if None); the scene passes its own
+                so that leaves and the end-effector are simulated too.
+            settle_time: time held at the last waypoint after a trajectory [s].
+            start_tolerance: largest accepted gap between the arm and a trajectory's start [rad].
+        """
+        self.model, self.data = model, data
+        joints = [model.joint(name) for name in joint_names]
+        self.qpos_index = np.array([j.qposadr[0] for j in joints])
+        self.dof_index = np.array([j.dofadr[0] for j in joints])
+        actuators = [model.actuator(name).id for name in (actuator_names or joint_names)]
+        self.ctrl_index = np.array(actuators)
+        kp = model.actuator_gainprm[actuators, 0]
+        kv = -model.actuator_biasprm[actuators, 2]
+        # Velocity feed-forward through the position target cancels the actuator's and the
+        # joint's viscous damping at the commanded speed, so the servo does not lag.
+        self._feedforward = (kv + model.dof_damping[self.dof_index]) / kp
+        self._step = step or (lambda: mujoco.mj_step(model, data))
+        self.settle_time, self.start_tolerance = settle_time, start_tolerance
+        self._stopped = False
+
+    def __enter__(self) -> SimArm:
+        self._stopped = False
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.stop()
+
+    def joint_positions(self) -> np.ndarray:
+        """Returns (6,) joint angles [rad]."""
+        return self.data.qpos[self.qpos_index].copy()
+
+    def named_pose(self, name: str) -> np.ndarray:
+        """Returns (6,) joint angles of 'home', 'stow', 'field_right' (or a scene pose) [rad]."""
+        poses = _poses()
+        if name not in poses:
+            raise ValueError(f"unknown arm pose {name!r}; choose one of {tuple(poses)}")
+        return np.array(poses[name], dtype=float)
+
+    def stop(self) -> None:
+        """Holds the current pose: position targets at the measured angles."""
+        self._stopped = True
+        self.data.ctrl[self.ctrl_index] = self.data.qpos[self.qpos_index]
+
+    def follow(self, trajectory: JointTrajectory) -> FollowResult:
+        """Steps the physics along `trajectory`, then settles; reports the tracking error."""
+        gap = float(np.max(np.abs(self.joint_positions() - trajectory.positions[0])))
+        if gap > self.start_tolerance:
+            return FollowResult(False, gap, self.joint_positions(),
+                                f"trajectory starts {gap:.3f} rad from the arm")
+        self._stopped = False
+        q_ref, qd_ref = self._references(trajectory)
+        worst = 0.0
+        for q_target, qd_target in zip(q_ref, qd_ref, strict=True):
+            if self._stopped:
+                return FollowResult(False, worst, self.joint_positions(), "stopped")
+            self.data.ctrl[self.ctrl_index] = q_target + self._feedforward * qd_target
+            self._step()
+            error = np.abs(self.data.qpos[self.qpos_index] - q_target)
+            worst = max(worst, float(error.max()))
+        return FollowResult(True, worst, self.joint_positions())
+
+    def _references(self, trajectory: JointTrajectory) -> tuple[np.ndarray, np.ndarray]:
+        """Targets at every physics step, the last held for `settle_time`.
+
+        The target of a step is the reference at the step's end time, when the error is measured.
+        """
+        dt = self.model.opt.timestep
+        n_track = int(np.ceil(trajectory.duration / dt))
+        n_settle = int(np.ceil(self.settle_time / dt))
+        times = trajectory.times[0] + np.minimum(np.arange(1, n_track + n_settle + 1) * dt,
+                                                 trajectory.duration)
+        q = np.column_stack([np.interp(times, trajectory.times, trajectory.positions[:, j])
+                             for j in range(trajectory.positions.shape[1])])
+        qd = np.column_stack([np.interp(times, trajectory.times, trajectory.velocities[:, j])
+                              for j in range(trajectory.velocities.shape[1])])
+        qd[n_track:] = 0.0
+        return q, qd
