@@ -1,0 +1,183 @@
+"""Procedural avocado tree as pure geometry: branches, leaves and the pot, in the tree frame.
+
+The tree frame has its origin at the trunk base on the ground, z up. `grow_tree` is a pure
+function of the config and a seeded generator: the same seed gives the identical tree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim import leaf_placement, leaf_shape
+from sim.tree_config import TreeConfig
+from sim.tree_growth import canopy_centre, grow_skeleton, soil_height
+
+__all__ = ["Branch", "LeafSpec", "Pot", "TreeConfig", "TreeSpec", "grow_tree"]
+
+
+@dataclass(frozen=True)
+class Branch:
+    """One capsule segment of wood, tree frame.
+
+    Attributes:
+        index: Branch id (segment 0 is the trunk base).
+        start: (3,) start point [m].
+        end: (3,) end point [m].
+        radius: Capsule radius [m].
+    """
+
+    index: int
+    start: np.ndarray
+    end: np.ndarray
+    radius: float
+
+
+@dataclass(frozen=True)
+class Pot:
+    """Cylindrical pot standing on the ground, centred on the tree frame's z axis.
+
+    Attributes:
+        radius: Outer radius [m].
+        height: Height of the rim above the ground [m].
+        soil: Height of the soil surface above the ground [m].
+    """
+
+    radius: float
+    height: float
+    soil: float
+
+
+@dataclass(frozen=True)
+class LeafSpec:
+    """One leaf at rest, tree frame.
+
+    Attributes:
+        index: Leaf index (0-based, as in the `leaf_{i:03d}` names).
+        branch: Id of the shoot segment carrying the leaf.
+        petiole_base: (3,) where the petiole leaves the shoot [m].
+        blade_base: (3,) where the petiole meets the blade (midrib start) [m].
+        center: (3,) blade centre: the midrib point halfway from base to tip [m].
+        R: (3, 3) blade frame; columns midrib (base→tip chord), across-blade, normal.
+        length: Blade length, base to tip [m].
+        width: Blade width at its widest point [m].
+        petiole_length: Distance petiole_base to blade_base [m].
+        droop: Midrib curvature [1/m]; the blade arches, base and tip below the centre.
+        fold: Transverse curvature about the midrib [1/m]; both halves fold toward the normal.
+        template: Outline family name (see `sim.leaf_shape.TEMPLATES`).
+        color_class: "healthy", "yellow" or "brown".
+        rgb: (3,) blade colour in [0, 1].
+    """
+
+    index: int
+    branch: int
+    petiole_base: np.ndarray
+    blade_base: np.ndarray
+    center: np.ndarray
+    R: np.ndarray
+    length: float
+    width: float
+    petiole_length: float
+    droop: float
+    fold: float
+    template: str
+    color_class: str
+    rgb: np.ndarray
+
+    @property
+    def tip(self) -> np.ndarray:
+        """(3,) blade tip [m]."""
+        return self.blade_base + self.length * self.R[:, 0]
+
+
+@dataclass(frozen=True)
+class TreeSpec:
+    """A grown tree: its config, wood, leaves and pot (None for a tree in the ground).
+
+    Attributes:
+        config: Parameters it was grown from.
+        branches: Capsule segments of trunk, scaffolds and twigs.
+        leaves: Leaves in index order.
+        pot: The pot, or None.
+    """
+
+    config: TreeConfig
+    branches: tuple[Branch, ...]
+    leaves: tuple[LeafSpec, ...]
+    pot: Pot | None
+
+    @property
+    def centers(self) -> np.ndarray:
+        """(N, 3) blade centres, tree frame [m]."""
+        return np.array([leaf.center for leaf in self.leaves])
+
+    def leaves_within(self, center_tree: np.ndarray, radius: float) -> np.ndarray:
+        """Mask of leaves whose blade centre lies within `radius` [m] of a tree-frame point.
+
+        Args:
+            center_tree: (3,) point in the tree frame [m].
+            radius: Distance [m].
+
+        Returns:
+            (N,) bool.
+        """
+        d = np.linalg.norm(self.centers - np.asarray(center_tree, dtype=float), axis=1)
+        return d <= radius
+
+
+def _whorl_sizes(config: TreeConfig, rng: np.random.Generator) -> list[int]:
+    """Leaves per shoot tip, summing exactly to config.n_leaves."""
+    lo, hi = config.leaves_per_whorl
+    sizes: list[int] = []
+    while sum(sizes) < config.n_leaves:
+        sizes.append(int(rng.integers(lo, hi + 1)))
+    sizes[-1] -= sum(sizes) - config.n_leaves
+    return sizes
+
+
+def _leaf(i, branch, pose, size, colour, shape, rng, config) -> LeafSpec:
+    """Assemble one LeafSpec from its sampled pose, size, colour and shape."""
+    petiole_base, p_dir, R = pose
+    length, width = size
+    template, droop, fold = shape
+    petiole_length = rng.uniform(*config.petiole_length_range)
+    blade_base = petiole_base + petiole_length * p_dir
+    centre = blade_base + R @ np.array([0.5 * length, 0.0, leaf_shape.centre_height(length, droop)])
+    return LeafSpec(i, branch, petiole_base, blade_base, centre, R, float(length), float(width),
+                    float(petiole_length), float(droop), float(fold), template, colour[0],
+                    colour[1])
+
+
+def grow_tree(config: TreeConfig, rng: np.random.Generator) -> TreeSpec:
+    """Grow a procedural avocado tree.
+
+    Args:
+        config: Tree parameters.
+        rng: Seeded generator; the same seed gives the identical tree.
+
+    Returns:
+        The tree, in the tree frame.
+    """
+    sizes = _whorl_sizes(config, rng)
+    sk = grow_skeleton(config, len(sizes), rng)
+    n = config.n_leaves
+    lengths, widths = leaf_placement.sample_sizes(config, n, rng)
+    classes, rgb = leaf_placement.sample_colours(config, n, rng)
+    templates = rng.integers(0, len(leaf_shape.TEMPLATES), n)
+    droops, folds = rng.uniform(*config.droop_range, n), rng.uniform(*config.fold_range, n)
+    leaves, centre = [], canopy_centre(config)
+    for s, k in enumerate(sizes):
+        b = int(sk.tip_branch[s])
+        shoot_len = float(np.linalg.norm(sk.ends[b] - sk.starts[b]))
+        for pose in leaf_placement.whorl_poses(config, rng, sk.tips[s], sk.tip_dirs[s], k,
+                                               shoot_len, centre):
+            i = len(leaves)
+            shape = (leaf_shape.TEMPLATES[templates[i]].name, droops[i], folds[i])
+            leaves.append(_leaf(i, b, pose, (lengths[i], widths[i]), (classes[i], rgb[i]),
+                                shape, rng, config))
+    branches = tuple(Branch(j, sk.starts[j], sk.ends[j], float(sk.radii[j]))
+                     for j in range(len(sk.radii)))
+    pot = (Pot(config.pot_radius, config.pot_height, soil_height(config))
+           if config.pot_radius > 0 else None)
+    return TreeSpec(config, branches, tuple(leaves), pot)
