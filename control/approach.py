@@ -155,7 +155,7 @@ class ApproachPlanner:
         That is the joint-space line when it is collision-free, else a joint move bent by the
         collision limits (decimated to smooth waypoints).
         """
-        if not self.checker.collision_free(q_offset):
+        if not self.checker.collision_free(q_offset, clearance=True):
             return IkResult([q_offset], PlanFailure.COLLISION, self.checker.last_contact)
         if self.checker.segment_free(q_start, q_offset):
             return IkResult([q_start, q_offset])
@@ -176,7 +176,8 @@ class ApproachPlanner:
         common = dict(q_offset=line.path[0], q_final=line.path[-1],
                       position_error=line.position_error,
                       orientation_error=line.orientation_error, **targets)
-        reason, detail, deviation = self.checker.check(trajectory, approach_start, targets)
+        reason, detail, deviation = self.checker.check(trajectory, approach_start, targets,
+                                                       transit_checked=len(transit.path) == 2)
         if reason is not PlanFailure.NONE:
             return ApproachPlan(False, reason, detail, stage=4, line_deviation=deviation, **common)
         return ApproachPlan(

@@ -202,7 +202,9 @@ class OpeningIk:
         """Tracks IK targets spaced `approach_step` apart on the segment from offset to final.
 
         Fails with APPROACH_DEVIATES when the opening leaves the line tolerances or misses the
-        final pose, unless a collision or joint limit is what holds it back.
+        final pose, unless a joint limit is what holds it back. Runs without the collision limit:
+        on a fixed line a 6-dof arm has no freedom to avoid anything, only to leave the line;
+        the planner checks the approach's clearance instead.
         """
         cfg = self.config
         p_offset, p_final = T_offset[:3, 3], T_final[:3, 3]
@@ -219,7 +221,7 @@ class OpeningIk:
             for _ in range(cfg.waypoint_iterations + (cfg.final_iterations if last else 0)):
                 if self._done(T_target, result, loose=not last):
                     break
-                violation = self._step()
+                violation = self._step(limits=self.reach_limits)
                 if violation:
                     return self._fail(result, PlanFailure.JOINT_LIMIT, violation, T_target)
             self._done(T_target, result)
@@ -238,7 +240,7 @@ class OpeningIk:
                 and result.orientation_error <= cfg.line_orientation_tolerance)
 
     def _deviated(self, result: IkResult, T_target: np.ndarray) -> IkResult:
-        reason, detail = self.diagnose()
+        reason, detail = self.diagnose(collisions=False)
         if reason is PlanFailure.UNREACHABLE:
             reason = PlanFailure.APPROACH_DEVIATES
             detail = (f"opening {result.position_error * 1e3:.1f} mm, "

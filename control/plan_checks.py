@@ -6,6 +6,8 @@ executed, the sampled trajectory, with MuJoCo's own collision detection.
 
 from __future__ import annotations
 
+import copy
+
 import mujoco
 import numpy as np
 
@@ -20,44 +22,68 @@ _LINE_STEP = 0.002  # distance along the approach between deviation checks [m]
 class PathChecker:
     """Judges configurations and trajectories on one planning model."""
 
-    def __init__(self, model: mujoco.MjModel, spec: RobotSpec, config: PlanConfig) -> None:
+    def __init__(self, model: mujoco.MjModel, spec: RobotSpec, config: PlanConfig,
+                 clearance: float | None = None) -> None:
+        """Binds to a planning model.
+
+        Args:
+            model: the planning model.
+            spec: its RobotSpec.
+            config: planner settings.
+            clearance: the distance a clearance check demands [m]; collision_min_distance if
+                None. It is checked as MuJoCo contacts of a copy whose geom margins equal it.
+        """
         self.model, self.spec, self.config = model, spec, config
         self.data = mujoco.MjData(model)
+        self.clear_model = copy.deepcopy(model)
+        self.clear_model.geom_margin[:] = (config.collision_min_distance if clearance is None
+                                           else clearance)
+        self.clear_data = mujoco.MjData(self.clear_model)
         limited = model.jnt_limited.astype(bool)
         slack = config.joint_limit_margin - 1e-6
         self.lower = np.where(limited, model.jnt_range[:, 0] + slack, -np.inf)
         self.upper = np.where(limited, model.jnt_range[:, 1] - slack, np.inf)
         self.last_contact = ""
 
-    def collision_free(self, q: np.ndarray) -> bool:
-        """True when no robot geom penetrates an obstacle or another robot geom at q."""
-        data = self.data
+    def collision_free(self, q: np.ndarray, clearance: bool = False) -> bool:
+        """True when no robot geom touches an obstacle or another robot geom at q.
+
+        With `clearance`, coming within the clearance distance counts as touching.
+        """
+        model, data = (self.clear_model, self.clear_data) if clearance else (self.model, self.data)
         data.qpos[:] = q
-        mujoco.mj_kinematics(self.model, data)
-        mujoco.mj_collision(self.model, data)
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_collision(model, data)
         if data.ncon == 0:
             return True
         contact = data.contact[0]
-        names = (self.model.geom(contact.geom1).name, self.model.geom(contact.geom2).name)
+        names = (model.geom(contact.geom1).name, model.geom(contact.geom2).name)
         self.last_contact = f"{names[0]} vs {names[1]} ({contact.dist * 1e3:.1f} mm)"
         return False
 
     def segment_free(self, q_from: np.ndarray, q_to: np.ndarray) -> bool:
-        """True when the joint-space segment is collision-free at check_step resolution."""
+        """True when the joint-space segment keeps the clearance at check_step resolution."""
         n = max(2, int(np.ceil(np.max(np.abs(q_to - q_from)) / self.config.check_step)) + 1)
-        return all(self.collision_free(q) for q in np.linspace(q_from, q_to, n))
+        return all(self.collision_free(q, clearance=True) for q in np.linspace(q_from, q_to, n))
 
-    def check(self, trajectory: JointTrajectory, approach_start: int,
-              targets: dict) -> tuple[PlanFailure, str, tuple[float, float]]:
-        """Returns (reason, detail, (line distance [m], line angle [rad])) for a timed plan."""
+    def check(self, trajectory: JointTrajectory, approach_start: int, targets: dict,
+              transit_checked: bool = False) -> tuple[PlanFailure, str, tuple[float, float]]:
+        """Returns (reason, detail, (line distance [m], line angle [rad])) for a timed plan.
+
+        The approach must keep the clearance; a transit bent by the collision limit must not
+        penetrate (its spline may cut the limit's margin between waypoints). With
+        `transit_checked` the transit is a joint-space line already checked for clearance at the
+        same resolution (its timing keeps it a line) and is skipped.
+        """
         positions = trajectory.positions
         below, above = positions < self.lower, positions > self.upper
         if below.any() or above.any():
             joint = self.spec.joint_names[int(np.flatnonzero((below | above).any(axis=0))[0])]
             return PlanFailure.JOINT_LIMIT, f"timed path brings {joint} within its limit margin", (
                 np.inf, np.inf)
-        for index in self._checkpoints(positions):
-            if not self.collision_free(positions[index]):
+        first = approach_start if transit_checked else 0
+        for index in first + self._checkpoints(positions[first:]):
+            if not self.collision_free(positions[index], clearance=index >= approach_start):
                 return PlanFailure.COLLISION, f"timed path at sample {index}: " + (
                     self.last_contact), (np.inf, np.inf)
         deviation = self._line(positions[approach_start:], targets)

@@ -67,7 +67,7 @@ class PlanConfig:
     max_transit_iterations: int = 300
     seed_count: int = 3
     seed_iterations: int = 60
-    waypoint_iterations: int = 4
+    waypoint_iterations: int = 12
     final_iterations: int = 20
     stall_iterations: int = 15
     orientation_cost: float = 0.5

@@ -67,7 +67,10 @@ class RobotSpec:
         opening_id, cutter_id, flange_id: their site ids.
         robot_geom_ids: collision geoms that move with the arm (and the arm's base).
         obstacle_geom_ids: collision geoms on the world body (trunk, branches, chassis, ground).
-        self_pairs: robot geom pairs checked for self-collision.
+        avoid_geom_ids: the robot geoms the collision-avoidance limit uses: the arm's, with the
+            end-effector and camera replaced by their enclosing `<ee_prefix>hull` box when the
+            model has one (one cheap pair per obstacle instead of a dozen).
+        self_pairs: avoid-geom pairs checked for self-collision.
         v_max: (6,) joint speed limits [rad/s]. a_max: (6,) joint acceleration limits [rad/s^2].
         q_home: (6,) the model's home keyframe [rad].
         T_flange_opening: (4, 4) opening pose in the flange frame.
@@ -83,6 +86,7 @@ class RobotSpec:
     flange_id: int
     robot_geom_ids: tuple[int, ...]
     obstacle_geom_ids: tuple[int, ...]
+    avoid_geom_ids: tuple[int, ...]
     self_pairs: tuple[tuple[int, int], ...]
     v_max: np.ndarray
     a_max: np.ndarray
@@ -109,6 +113,7 @@ class RobotSpec:
                      if model.geom_contype[g] or model.geom_conaffinity[g]]
         robot = [g for g in colliding if model.geom_bodyid[g] != 0]
         obstacles = [g for g in colliding if model.geom_bodyid[g] == 0]
+        avoid = _avoid_geoms(model, robot, ee_prefix)
         data = mujoco.MjData(model)
         mujoco.mj_kinematics(model, data)
         T_world = {s: _site_pose(data, s) for s in (opening, cutter, flange)}
@@ -120,7 +125,7 @@ class RobotSpec:
             cutter_site=model.site(cutter).name, flange_site=model.site(flange).name,
             opening_id=opening, cutter_id=cutter, flange_id=flange,
             robot_geom_ids=tuple(robot), obstacle_geom_ids=tuple(obstacles),
-            self_pairs=tuple(_self_pairs(model, robot)),
+            avoid_geom_ids=tuple(avoid), self_pairs=tuple(_self_pairs(model, avoid)),
             v_max=_numeric(model, prefix + "max_joint_velocity"),
             a_max=_numeric(model, prefix + "max_joint_acceleration"),
             q_home=np.array(model.key_qpos[home]) if home >= 0 else np.array(model.qpos0),
@@ -130,8 +135,15 @@ class RobotSpec:
     @property
     def collision_pairs(self) -> list[tuple[list[int], list[int]]]:
         """Geom pairs for mink's collision limit: robot vs obstacles, and robot self-pairs."""
-        pairs = [(list(self.robot_geom_ids), list(self.obstacle_geom_ids))]
+        pairs = [(list(self.avoid_geom_ids), list(self.obstacle_geom_ids))]
         return pairs + [([a], [b]) for a, b in self.self_pairs]
+
+
+def _avoid_geoms(model: mujoco.MjModel, robot: list[int], ee_prefix: str) -> list[int]:
+    hull = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, ee_prefix + "hull")
+    if hull < 0 or not ee_prefix:
+        return robot
+    return [g for g in robot if not model.geom(g).name.startswith(ee_prefix)] + [hull]
 
 
 def _site_pose(data: mujoco.MjData, site_id: int) -> np.ndarray:

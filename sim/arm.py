@@ -51,9 +51,10 @@ class SimArm:
         """Binds to the arm's joints and actuators by name.
 
         Args:
-            model, data: the simulation holding the arm.
-            joint_names: the six arm joints; actuator_names: their position actuators (the joint
-                names if None).
+            model: the simulation's model.
+            data: its state.
+            joint_names: the six arm joints.
+            actuator_names: their position actuators (the joint names if None).
             step: advances the physics one timestep (mj_step if None); the scene passes its own
                 so that leaves and the end-effector are simulated too.
             settle_time: time held at the last waypoint after a trajectory [s].

@@ -163,4 +163,67 @@ def build_planning_model(
     root.attach(arm)
     _add_obstacles(root, husky_obstacles() if obstacles is None else list(obstacles))
     model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
+    _add_hull(tool, model)
+    model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
     return model, RobotSpec.from_model(model, prefix="arm/", ee_prefix="arm/ee/")
+
+
+def _add_hull(tool: mjcf.RootElement, model: mujoco.MjModel) -> None:
+    """Adds `hull`, a box enclosing the end-effector's and camera's collision geoms (+2 mm).
+
+    The planner's collision-avoidance limit uses it in their place; MuJoCo's contact check of the
+    finished plan sees both (the hull is conservative: it encloses the real geometry).
+    """
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    site = model.site("arm/attachment_site").id
+    R_site, p_site = data.site_xmat[site].reshape(3, 3), data.site_xpos[site]
+    corners = []
+    for g in range(model.ngeom):
+        if not model.geom(g).name.startswith("arm/ee/") or not model.geom_contype[g]:
+            continue
+        center, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+        signs = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T
+        local = center + signs * half  # corners in the geom frame
+        world = local @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g]
+        corners.append((world - p_site) @ R_site)  # into the tool (site) frame
+    if not corners:
+        return
+    points = np.concatenate(corners)
+    low, high = points.min(axis=0) - 0.002, points.max(axis=0) + 0.002
+    tool.worldbody.add("geom", name="hull", type="box", pos=(low + high) / 2,
+                       size=(high - low) / 2, contype=collision.ROBOT_CONTYPE,
+                       conaffinity=collision.ROBOT_CONAFFINITY, group=3, rgba=[1, 1, 1, 0.1],
+                       mass=0.0)
+
+
+def tree_obstacles(tree, T_base_tree: np.ndarray, center: np.ndarray | None = None,
+                   radius: float = np.inf) -> list[Capsule | Box]:
+    """Returns a tree's wood (and pot) as obstacles in the arm's base frame.
+
+    Args:
+        tree: a `sim.tree.TreeSpec` (or anything with `.branches` of start, end, radius, index
+            and `.pot` of radius, height, or None).
+        T_base_tree: (4, 4) pose of the tree frame in the arm's base frame.
+        center: (3,) base-frame point; with `radius` [m], keeps only branches passing nearer.
+        radius: see `center`.
+    """
+    R, p = T_base_tree[:3, :3], T_base_tree[:3, 3]
+    obstacles: list[Capsule | Box] = []
+    for branch in tree.branches:
+        start, end = R @ branch.start + p, R @ branch.end + p
+        if center is not None and _segment_distance(center, start, end) > radius + branch.radius:
+            continue
+        name = "trunk" if branch.index == 0 else f"branch_{branch.index:03d}"
+        obstacles.append(Capsule(start, end, float(branch.radius), name))
+    if tree.pot is not None:
+        half = np.array([tree.pot.radius, tree.pot.radius, tree.pot.height / 2])
+        center_pot = R @ np.array([0.0, 0.0, tree.pot.height / 2]) + p
+        obstacles.append(Box(center_pot, half, R, "pot"))
+    return obstacles
+
+
+def _segment_distance(point: np.ndarray, start: np.ndarray, end: np.ndarray) -> float:
+    axis = end - start
+    s = np.clip((point - start) @ axis / max(float(axis @ axis), 1e-12), 0.0, 1.0)
+    return float(np.linalg.norm(point - (start + s * axis)))
