@@ -1,0 +1,247 @@
+"""Builds the twin's world from a config and a seed: the robot, the ground, lights and a tree.
+
+One call, `build_scene(config, seed)`, assembles the Husky, the Kinova arm, the chosen
+end-effector and the D435i with PyMJCF, grows a procedural avocado tree, places it where the wrist
+camera sees it, and compiles. The same config and seed give an identical model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from dm_control import mjcf
+
+from sim import collision
+from sim.assets import END_EFFECTORS, assemble_robot
+from sim.camera import pose_of_camera
+from sim.leaves import LeafRegistry
+from sim.mjcf_export import inline_assets
+from sim.poses import ARM_POSES, arm_pose
+from sim.tree import TreeConfig, TreeSpec, grow_tree
+from sim.tree_mjcf import add_tree
+from sim.tree_placement import place_tree
+
+SETTINGS = ("indoor", "field")
+HUSKY_BASE_HEIGHT = 0.13228  # base_link above the ground [m] (hardware reference)
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """What to build.
+
+    Attributes:
+        setting: 'indoor' (potted tree in the lab) or 'field' (orchard tree).
+        ee: end-effector, 'electrical' (gated razor) or 'pneumatic' (cutter with suction).
+        tree: tree parameters; None takes the setting's preset.
+        arm_pose: named starting pose of the arm; None: 'survey' indoors, 'field_right' outside.
+        standoff: distance from the wrist camera to the nearest leaf it sees [m]; None: 0.25
+            indoors (seed: 0.2-0.3 m), 0.35 in the field (seed: 0.2-0.5 m).
+        tree_yaw: the tree's rotation about its trunk [rad]; None draws it from the seed.
+        dynamic_radius: leaves closer than this to the arm base bend on hinged petioles [m];
+            the others are static geoms of their branch.
+        max_dynamic_leaves: at most this many dynamic leaves (the nearest).
+        n_pool: free bodies kept for severed leaves.
+        joint5_real_limit: limit joint_5 to the real arm's 65-295 deg instead of continuous.
+        timestep: physics step [s].
+        camera_resolution: depth image (width, height) [px].
+    """
+
+    setting: str = "indoor"
+    ee: str = "electrical"
+    tree: TreeConfig | None = None
+    arm_pose: str | None = None
+    standoff: float | None = None
+    tree_yaw: float | None = None
+    dynamic_radius: float = 1.1
+    max_dynamic_leaves: int = 80
+    n_pool: int = 8
+    joint5_real_limit: bool = False
+    timestep: float = 0.002
+    camera_resolution: tuple[int, int] = (848, 480)
+
+    def __post_init__(self) -> None:
+        if self.setting not in SETTINGS:
+            raise ValueError(f"unknown setting {self.setting!r}; choose one of {SETTINGS}")
+        if self.ee not in END_EFFECTORS:
+            raise ValueError(f"unknown end-effector {self.ee!r}; choose one of {END_EFFECTORS}")
+        if self.arm_pose is not None and self.arm_pose not in ARM_POSES:
+            raise ValueError(
+                f"unknown arm pose {self.arm_pose!r}; choose one of {tuple(ARM_POSES)}"
+            )
+        for name in ("dynamic_radius", "timestep"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"SceneConfig.{name} must be > 0")
+        if self.standoff is not None and not 0.05 <= self.standoff <= 3.0:
+            raise ValueError("SceneConfig.standoff must lie in [0.05, 3.0] m")
+        if self.max_dynamic_leaves < 0 or self.n_pool < 1:
+            raise ValueError("SceneConfig.max_dynamic_leaves must be >= 0 and n_pool >= 1")
+
+    @property
+    def tree_config(self) -> TreeConfig:
+        """The tree parameters in effect."""
+        if self.tree is not None:
+            return self.tree
+        return TreeConfig.indoor() if self.setting == "indoor" else TreeConfig.field()
+
+    @property
+    def start_pose(self) -> str:
+        """The named arm pose in effect."""
+        return self.arm_pose or ("survey" if self.setting == "indoor" else "field_right")
+
+    @property
+    def camera_standoff(self) -> float:
+        """The camera-to-canopy distance in effect [m]."""
+        return self.standoff or (0.25 if self.setting == "indoor" else 0.35)
+
+
+@dataclass(frozen=True)
+class SceneNames:
+    """Names of the elements other parts address, as they appear in the compiled model."""
+
+    arm_joints: tuple[str, ...] = tuple(f"arm/joint_{i}" for i in range(1, 7))
+    arm_actuators: tuple[str, ...] = tuple(f"arm/joint_{i}" for i in range(1, 7))
+    arm_base: str = "arm/base_link"
+    attachment_site: str = "arm/attachment_site"
+    opening_site: str = "arm/ee/opening"
+    cutter_site: str = "arm/ee/cutter"
+    depth_camera: str = "arm/ee/camera/depth"
+    color_camera: str = "arm/ee/camera/color"
+    base_body: str = "base_link"
+    base_joint: str = "root"
+
+
+@dataclass
+class Scene:
+    """A compiled twin: the model, its state, the tree it holds and the names to address it.
+
+    Attributes:
+        dynamic: (n_leaves,) True for the leaves on hinged petioles (within the arm's reach).
+    """
+
+    config: SceneConfig
+    seed: int
+    mjcf_model: mjcf.RootElement
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    tree: TreeSpec
+    T_world_tree: np.ndarray
+    leaves: LeafRegistry
+    dynamic: np.ndarray
+    names: SceneNames = field(default_factory=SceneNames)
+
+    def __post_init__(self) -> None:
+        self.arm_qpos_index = np.array(
+            [self.model.jnt_qposadr[self.model.joint(n).id] for n in self.names.arm_joints]
+        )
+        self.arm_ctrl_index = np.array(
+            [self.model.actuator(n).id for n in self.names.arm_actuators]
+        )
+        self._base_body = self.model.body(self.names.arm_base).id
+
+    def reset(self) -> None:
+        """Puts the robot at its start pose with every leaf attached and at rest."""
+        self.leaves.reset(self.data)
+        mujoco.mj_resetData(self.model, self.data)
+        base = self.model.jnt_qposadr[self.model.joint(self.names.base_joint).id]
+        self.data.qpos[base : base + 7] = [0.0, 0.0, HUSKY_BASE_HEIGHT, 1.0, 0.0, 0.0, 0.0]
+        self.set_arm(arm_pose(self.config.start_pose))
+
+    def set_arm(self, q: np.ndarray) -> None:
+        """Sets the arm's joints and position targets to `q` [rad] and updates kinematics."""
+        self.data.qpos[self.arm_qpos_index] = q
+        self.data.ctrl[self.arm_ctrl_index] = q
+        mujoco.mj_forward(self.model, self.data)
+
+    def T_world_base(self) -> np.ndarray:
+        """Returns the (4, 4) pose of the arm's base_link in the world."""
+        T = np.eye(4)
+        T[:3, :3] = self.data.xmat[self._base_body].reshape(3, 3)
+        T[:3, 3] = self.data.xpos[self._base_body]
+        return T
+
+    def xml(self) -> str:
+        """Returns the scene as one self-contained MJCF document."""
+        return self.mjcf_model.to_xml_string()
+
+    def export(self, path: str | Path) -> Path:
+        """Writes the scene as one loadable MJCF file, meshes inline, and returns its path."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(inline_assets(self.xml(), self.mjcf_model.get_assets()))
+        return path
+
+
+def build_scene(config: SceneConfig | None = None, seed: int = 0) -> Scene:
+    """Builds and compiles the twin for `config`; the same seed gives an identical model.
+
+    Args:
+        config: what to build; None builds the indoor scene with the electrical end-effector.
+        seed: seeds the tree's growth and placement.
+    """
+    config = config or SceneConfig()
+    rng = np.random.default_rng(seed)
+    root = assemble_robot(config.ee, config.joint5_real_limit)
+    _add_world(root, config)
+    tree = grow_tree(config.tree_config, rng)
+    T_world_camera = _start_camera_pose(root, config)
+    yaw = float(rng.uniform(-np.pi, np.pi)) if config.tree_yaw is None else config.tree_yaw
+    T_world_tree = place_tree(tree, T_world_camera, config.camera_standoff, yaw)
+    dynamic = _dynamic_leaves(tree, T_world_tree, config)
+    add_tree(root, tree, T_world_tree[:3, 3], yaw, dynamic, n_pool=config.n_pool)
+    model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
+    data = mujoco.MjData(model)
+    scene = Scene(config, seed, root, model, data, tree, T_world_tree,
+                  LeafRegistry(model, tree, T_world_tree), dynamic)
+    scene.reset()
+    return scene
+
+
+def _add_world(root: mjcf.RootElement, config: SceneConfig) -> None:
+    """Adds the ground, sky, lights and the render and physics options."""
+    root.option.timestep = config.timestep
+    root.option.integrator = "implicitfast"
+    visual = root.visual
+    visual.get_children("global").offwidth = 1280
+    visual.get_children("global").offheight = 720
+    visual.map.znear = 0.01
+    visual.map.zfar = 50.0
+    visual.headlight.ambient = [0.35, 0.35, 0.35]
+    visual.headlight.diffuse = [0.5, 0.5, 0.5]
+    root.asset.add("texture", name="sky", type="skybox", builtin="gradient",
+                   rgb1=[0.62, 0.75, 0.9], rgb2=[0.95, 0.95, 0.95], width=256, height=256)
+    floor_tex = root.asset.add("texture", name="floor", type="2d", builtin="checker",
+                               rgb1=[0.42, 0.38, 0.32], rgb2=[0.36, 0.33, 0.28],
+                               width=512, height=512)
+    root.asset.add("material", name="floor", texture=floor_tex, texrepeat=[8, 8], reflectance=0.0)
+    root.worldbody.add("geom", name="ground", type="plane", size=[20, 20, 0.1], material="floor",
+                       contype=collision.GROUND_CONTYPE, conaffinity=collision.GROUND_CONAFFINITY)
+    root.worldbody.add("light", name="sun", pos=[1.0, -1.0, 4.0], dir=[-0.2, 0.2, -1.0],
+                       directional=True, diffuse=[0.6, 0.6, 0.6], castshadow=False)
+
+
+def _start_camera_pose(root: mjcf.RootElement, config: SceneConfig) -> np.ndarray:
+    """Returns T_world_camera of the wrist camera with the robot alone at its start pose."""
+    model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
+    data = mujoco.MjData(model)
+    names = SceneNames()
+    data.qpos[:7] = [0.0, 0.0, HUSKY_BASE_HEIGHT, 1.0, 0.0, 0.0, 0.0]
+    for name, q in zip(names.arm_joints, arm_pose(config.start_pose), strict=True):
+        data.qpos[model.jnt_qposadr[model.joint(name).id]] = q
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_camlight(model, data)
+    return pose_of_camera(data, model.camera(names.depth_camera).id)
+
+
+def _dynamic_leaves(tree: TreeSpec, T_world_tree: np.ndarray, config: SceneConfig) -> np.ndarray:
+    """Marks the leaves within reach of the arm (at most `max_dynamic_leaves`, nearest first)."""
+    p_world_base = np.array([0.409, 0.0, HUSKY_BASE_HEIGHT + 0.251])
+    p_tree_base = np.linalg.inv(T_world_tree) @ np.append(p_world_base, 1.0)
+    centers = np.array([leaf.center for leaf in tree.leaves])
+    distance = np.linalg.norm(centers - p_tree_base[:3], axis=1)
+    order = np.argsort(distance)[: config.max_dynamic_leaves]
+    dynamic = np.zeros(len(tree.leaves), dtype=bool)
+    dynamic[order[distance[order] < config.dynamic_radius]] = True
+    return dynamic
