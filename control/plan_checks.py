@@ -31,13 +31,14 @@ class PathChecker:
             spec: its RobotSpec.
             config: planner settings.
             clearance: the distance a clearance check demands [m]; collision_min_distance if
-                None. It is checked as MuJoCo contacts of a copy whose geom margins equal it.
+                None. It is checked as MuJoCo contacts of a copy whose geom margins are half
+                of it (MuJoCo adds the two geoms' margins).
         """
         self.model, self.spec, self.config = model, spec, config
         self.data = mujoco.MjData(model)
         self.clear_model = copy.deepcopy(model)
-        self.clear_model.geom_margin[:] = (config.collision_min_distance if clearance is None
-                                           else clearance)
+        clearance = config.collision_min_distance if clearance is None else clearance
+        self.clear_model.geom_margin[:] = 0.5 * clearance
         self.clear_data = mujoco.MjData(self.clear_model)
         limited = model.jnt_limited.astype(bool)
         slack = config.joint_limit_margin - 1e-6
@@ -76,7 +77,10 @@ class PathChecker:
         same resolution (its timing keeps it a line) and is skipped.
         """
         positions = trajectory.positions
-        below, above = positions < self.lower, positions > self.upper
+        # a start already inside a margin may stay as close, but come no closer
+        lower = np.minimum(self.lower, positions[0])
+        upper = np.maximum(self.upper, positions[0])
+        below, above = positions < lower, positions > upper
         if below.any() or above.any():
             joint = self.spec.joint_names[int(np.flatnonzero((below | above).any(axis=0))[0])]
             return PlanFailure.JOINT_LIMIT, f"timed path brings {joint} within its limit margin", (

@@ -2,11 +2,11 @@
 
 Named poses (Kinova angle convention) [rad]:
 - `home`: Kinova's home position, the arm model's keyframe.
-- `stow`: folded over the base for driving: joint_1 as at home, the upper arm leaning back over the
-  base (joint_2 3.36), the forearm folded onto it (joint_3 0.52, 0.19 rad off its limit) and the
-  wrist tucked in; the lowest-profile collision-free configuration of a 6 000-sample search over
+- `stow`: folded over the base for driving: joints 1 and 6 as at home, the upper arm leaning back
+  over the base (joint_2 3.38), the forearm folded onto it (joint_3 0.61, 0.27 rad off its limit)
+  and the wrist tucked in; the lowest-profile configuration of an 8 000-sample search over
   joints 2-5 (score: largest horizontal radius of the robot's collision geoms plus half their
-  height), with at least 13 mm clearance for both end-effectors.
+  height) that keeps 12 mm clearance with either end-effector (their planning hulls included).
 - `field_right`: the depth camera looks level toward the robot's right (-y of the Husky and of the
   arm base, which is mounted without rotation), upright, from about 0.65 m above the arm base:
   an IK of the camera frame from home turned 64 deg on joint_1, so that a row's canopy beside the
@@ -26,7 +26,7 @@ from control.interfaces import FollowResult, JointTrajectory
 
 NAMED_POSES: dict[str, tuple[float, ...]] = {
     "home": (4.8046852, 2.92482, 1.002, 4.2031852, 1.4458, 1.3233),
-    "stow": (4.8047, 3.3633, 0.5175, 0.007, 1.0698, 1.3233),
+    "stow": (4.8047, 3.3752, 0.6061, 3.7221, 5.6615, 1.3233),
     "field_right": (5.8539, 1.6552, 0.4316, 3.6601, 1.2065, 1.2812),
 }
 DEFAULT_JOINTS = tuple(f"arm/joint_{i}" for i in range(1, 7))
