@@ -1,0 +1,169 @@
+"""Configuration of the point-cloud leaf detector: every stage's parameters with their units.
+
+Defaults suit the wrist D435i at 0.2-0.5 m from the canopy (848 × 480 depth); `for_distance`
+returns the presets of the eps/MinPoints search for farther bands.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+CUT_AXES = ("z", "range")
+OUTLIER_METHODS = ("radius", "statistical", "none")
+NORMAL_SIGNS = ("camera", "fold")
+
+
+def check_choice(owner: str, name: str, value: str, choices: tuple[str, ...]) -> None:
+    """Raises ValueError naming the valid choices when `value` is not one of them."""
+    if value not in choices:
+        raise ValueError(f"{owner}.{name} must be one of {', '.join(choices)}; got {value!r}")
+
+
+def check_positive(owner: str, obj: object, names: tuple[str, ...], allow_zero: bool) -> None:
+    """Raises ValueError for any attribute in `names` that is not finite and > 0 (or >= 0)."""
+    for name in names:
+        value = getattr(obj, name)
+        ok = math.isfinite(value) and (value >= 0 if allow_zero else value > 0)
+        if not ok:
+            bound = ">= 0" if allow_zero else "> 0"
+            raise ValueError(f"{owner}.{name} must be finite and {bound}; got {value!r}")
+
+
+def check_range(owner: str, name: str, pair: tuple[float, float], low: float = 0.0) -> None:
+    """Raises ValueError unless `pair` is (lo, hi) with low <= lo <= hi, both finite."""
+    lo, hi = pair
+    if not (math.isfinite(lo) and math.isfinite(hi) and low <= lo <= hi):
+        raise ValueError(f"{owner}.{name} must be (lo, hi) with {low} <= lo <= hi; got {pair!r}")
+
+
+@dataclass(frozen=True)
+class DetectorConfig:
+    """Parameters of `detect_leaves`, stage by stage.
+
+    Attributes:
+        max_distance: background cut: points farther than this are dropped [m] (seed: 0.75).
+        min_distance: points nearer than this are dropped [m] (below the D435i's minimum depth).
+        cut_axis: "z" cuts on depth along the optical axis, "range" on the distance to the camera.
+        voxel_size: voxel edge of the optional downsampling [m]; 0 keeps every point.
+        outlier_method: "radius" drops points with fewer than `outlier_min_neighbors` within
+            `outlier_radius` (from the same neighbour search as DBSCAN), "statistical" drops
+            points whose mean distance to `outlier_k` neighbours exceeds the mean by
+            `outlier_std_ratio` standard deviations (a second search), "none" keeps all.
+        outlier_radius: radius of the radius outlier test [m]; at most `eps`.
+        outlier_min_neighbors: neighbours needed within `outlier_radius` to stay [-].
+        outlier_k: neighbours of the statistical test [-].
+        outlier_std_ratio: threshold of the statistical test [std].
+        use_color: apply the HSV colour filter when colours are given.
+        green_hue: hue range of healthy leaves [deg, 0-360].
+        min_saturation: saturation a leaf point needs [0-1].
+        min_value: brightness a leaf point needs [0-1].
+        discoloured_hue: hue range of yellow and brown (discoloured) leaf tissue [deg].
+        max_discoloured_share: a cluster whose box holds more discoloured points than this share
+            of its own points is a discoloured leaf and is dropped [-].
+        eps: DBSCAN neighbour radius [m].
+        min_points: DBSCAN MinPoints, neighbours (self included) that make a core point [-].
+        min_cluster_points: fewest points a leaf may have [-].
+        volume: range of the oriented box volume of a leaf [m^3].
+        length: range of blade length [m].  width: range of blade width [m].
+        max_thickness: largest extent along the blade normal, fold and droop included [m].
+        ratio: range of the leaf ratio length / width [-].
+        min_fill: fewest occupied cells of the blade's length × width box, a leaf fills about
+            0.6 of it, a "+" of crossing leaves far less [0-1].
+        split_whorls: split clusters that fail the leaf filters by normal-aware region growing.
+        split_radius: neighbour radius of the splitter's normals, searched per cluster [m].
+        split_angle: largest normal change between neighbours inside one leaf [deg].
+        split_variation: points whose surface variation λ0 / Σλ exceeds this many times the
+            cluster's median (a crease, a contact) do not join regions [-].
+        split_levels: levels of region growing; each divides `split_variation` by 1.5 [-].
+        petiole_width: a run of the blade narrower than this at one end is a petiole [m].
+        normal_sign: "camera" turns the normal toward the camera; "fold" picks the side the blade
+            halves fold up to (the leaf's upper side), falling back to "camera" when unsure.
+    """
+
+    max_distance: float = 0.75
+    min_distance: float = 0.10
+    cut_axis: str = "z"
+    voxel_size: float = 0.003
+    outlier_method: str = "radius"
+    outlier_radius: float = 0.006
+    outlier_min_neighbors: int = 4
+    outlier_k: int = 20
+    outlier_std_ratio: float = 2.0
+    use_color: bool = True
+    green_hue: tuple[float, float] = (68.0, 170.0)
+    min_saturation: float = 0.25
+    min_value: float = 0.12
+    discoloured_hue: tuple[float, float] = (10.0, 68.0)
+    max_discoloured_share: float = 0.25
+    eps: float = 0.006
+    min_points: int = 6
+    min_cluster_points: int = 40
+    volume: tuple[float, float] = (2e-7, 6e-4)
+    length: tuple[float, float] = (0.03, 0.20)
+    width: tuple[float, float] = (0.012, 0.11)
+    max_thickness: float = 0.045
+    ratio: tuple[float, float] = (1.1, 5.0)
+    min_fill: float = 0.42
+    split_whorls: bool = True
+    split_radius: float = 0.009
+    split_angle: float = 12.0
+    split_variation: float = 3.0
+    split_levels: int = 3
+    petiole_width: float = 0.007
+    normal_sign: str = "fold"
+
+    def __post_init__(self) -> None:
+        owner = "DetectorConfig"
+        check_choice(owner, "cut_axis", self.cut_axis, CUT_AXES)
+        check_choice(owner, "outlier_method", self.outlier_method, OUTLIER_METHODS)
+        check_choice(owner, "normal_sign", self.normal_sign, NORMAL_SIGNS)
+        check_positive(owner, self, ("max_distance", "outlier_radius", "eps", "outlier_std_ratio",
+                                     "max_thickness", "split_radius", "split_angle",
+                                     "split_variation", "petiole_width"), allow_zero=False)
+        check_positive(owner, self, ("min_distance", "voxel_size", "min_saturation", "min_value",
+                                     "max_discoloured_share", "min_fill"), allow_zero=True)
+        if self.min_distance >= self.max_distance:
+            raise ValueError("DetectorConfig.min_distance must be below max_distance")
+        if self.outlier_radius > self.eps:
+            raise ValueError("DetectorConfig.outlier_radius must be <= eps (one neighbour search)")
+        for name in ("outlier_min_neighbors", "outlier_k", "min_points", "min_cluster_points",
+                     "split_levels"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"DetectorConfig.{name} must be an integer >= 1")
+        for name in ("volume", "length", "width", "ratio"):
+            check_range(owner, name, getattr(self, name))
+        for name in ("green_hue", "discoloured_hue"):
+            check_range(owner, name, getattr(self, name))
+
+    def with_(self, **changes: object) -> DetectorConfig:
+        """Returns a copy with `changes` applied (validated); unknown names list the valid ones."""
+        valid = {f.name for f in fields(self)}
+        unknown = sorted(set(changes) - valid)
+        if unknown:
+            raise ValueError(f"unknown DetectorConfig fields {unknown}; valid: {sorted(valid)}")
+        return replace(self, **changes)  # type: ignore[arg-type]
+
+    @classmethod
+    def for_distance(cls, distance: float) -> DetectorConfig:
+        """Preset for a camera-to-canopy distance [m], from the eps/MinPoints search per band.
+
+        Farther bands need a farther background cut, a larger eps and fewer MinPoints, as the
+        seed found: the cloud is sparser (pixel pitch z / fx) and noisier (σ_z ∝ z²).
+        """
+        if not math.isfinite(distance) or distance <= 0:
+            raise ValueError(f"distance must be a finite value > 0 [m]; got {distance!r}")
+        for upper, changes in DISTANCE_PRESETS:
+            if distance <= upper:
+                return cls().with_(**changes)
+        return cls().with_(**DISTANCE_PRESETS[-1][1])
+
+
+# (upper bound of the camera-to-canopy distance [m], changes from the defaults).
+DISTANCE_PRESETS: tuple[tuple[float, dict[str, object]], ...] = (
+    (0.5, {}),
+    (1.0, {"max_distance": 1.4, "voxel_size": 0.004, "eps": 0.009, "outlier_radius": 0.009,
+           "min_points": 5, "min_cluster_points": 25, "max_thickness": 0.06}),
+    (math.inf, {"max_distance": 2.1, "voxel_size": 0.0, "eps": 0.016, "outlier_radius": 0.016,
+                "min_points": 4, "min_cluster_points": 15, "max_thickness": 0.09}),
+)

@@ -1,0 +1,168 @@
+"""Clustering on the shared radius graph: DBSCAN, point normals, and the whorl splitter.
+
+DBSCAN here is the textbook algorithm (core points have `min_points` neighbours within eps,
+self included; clusters are connected core points plus their border points) run as connected
+components of the graph, so it needs no search of its own. Leaves touching in a whorl merge into
+one DBSCAN cluster; region growing over the same graph, allowed only between smooth points with
+similar normals, cuts them apart where blades meet at an angle.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from perception.leaf.stages import NeighbourGraph
+
+
+def components(n: int, pairs: np.ndarray) -> np.ndarray:
+    """(n,) connected-component id of each node of the undirected graph `pairs` (E, 2)."""
+    if n == 0:
+        return np.zeros(0, np.int64)
+    ones = np.ones(len(pairs), np.int8)
+    adjacency = coo_matrix((ones, (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr()
+    _, labels = connected_components(adjacency, directed=False)
+    return labels.astype(np.int64)
+
+
+def _renumber(labels: np.ndarray) -> np.ndarray:
+    """Relabels the non-negative ids to 0..K-1 in order of first size rank; -1 stays."""
+    out = np.full(len(labels), -1, np.int64)
+    valid = labels >= 0
+    if valid.any():
+        _, out[valid] = np.unique(labels[valid], return_inverse=True)
+    return out
+
+
+def dbscan(graph: NeighbourGraph, eps: float, min_points: int) -> np.ndarray:
+    """DBSCAN labels of the graph's points.
+
+    Args:
+        graph: radius graph with radius >= eps.
+        eps: neighbour radius [m].
+        min_points: neighbours within eps, the point itself included, that make a core point.
+
+    Returns:
+        (N,) cluster id per point, -1 for noise.
+    """
+    pairs = graph.pairs[graph.length <= eps]
+    degree = np.bincount(pairs.ravel(), minlength=graph.n_points)
+    core = degree + 1 >= min_points
+    both = core[pairs[:, 0]] & core[pairs[:, 1]]
+    labels = np.where(core, components(graph.n_points, pairs[both]), -1)
+    # Border points join the cluster of a core neighbour (DBSCAN leaves the choice open).
+    for a, b in ((0, 1), (1, 0)):
+        edge = core[pairs[:, a]] & ~core[pairs[:, b]]
+        labels[pairs[edge, b]] = labels[pairs[edge, a]]
+    return _renumber(labels)
+
+
+def normals(points: np.ndarray, graph: NeighbourGraph) -> tuple[np.ndarray, np.ndarray]:
+    """Point normals and surface variation from each point's graph neighbourhood.
+
+    Args:
+        points: (N, 3) points [m].
+        graph: their radius graph.
+
+    Returns:
+        (N, 3) unit normals (sign arbitrary) and (N,) surface variation λ0 / (λ0 + λ1 + λ2).
+    """
+    n = len(points)
+    local = points - points.mean(axis=0)
+    idx = np.arange(n)
+    src = np.concatenate([graph.pairs[:, 0], graph.pairs[:, 1], idx])
+    dst = np.concatenate([graph.pairs[:, 1], graph.pairs[:, 0], idx])
+    count = np.bincount(src, minlength=n).astype(float)
+    q = local[dst]
+    mean = np.column_stack([np.bincount(src, q[:, k], n) for k in range(3)]) / count[:, None]
+    cov = np.empty((n, 3, 3))
+    for a in range(3):
+        for b in range(a, 3):
+            cov[:, a, b] = np.bincount(src, q[:, a] * q[:, b], n) / count - mean[:, a] * mean[:, b]
+            cov[:, b, a] = cov[:, a, b]
+    w, v = np.linalg.eigh(cov)
+    variation = w[:, 0] / np.maximum(w.sum(axis=1), 1e-18)
+    return v[:, :, 0], variation
+
+
+class SurfaceGraph:
+    """A cluster's radius graph with its normals and the edges that stay on one smooth surface.
+
+    An edge stays on one surface when the normals at its ends differ by at most `max_angle`
+    and it lies within `max_slope` of both tangent planes (blades stacked in layers are not
+    one surface). Computed once per cluster, then region growing runs at several levels.
+    """
+
+    def __init__(self, points: np.ndarray, graph: NeighbourGraph, max_angle: float,
+                 max_slope: float = 25.0):
+        self.graph = graph
+        self.normal, self.variation = normals(points, graph)
+        a, b = graph.pairs[:, 0], graph.pairs[:, 1]
+        dots = np.abs(np.einsum("ij,ij->i", self.normal[a], self.normal[b]))
+        edge = (points[b] - points[a]) / np.maximum(graph.length, 1e-12)[:, None]
+        rise = np.maximum(np.abs(np.einsum("ij,ij->i", self.normal[a], edge)),
+                          np.abs(np.einsum("ij,ij->i", self.normal[b], edge)))
+        self.surface_edge = (dots >= np.cos(np.deg2rad(max_angle))) & (
+            rise <= np.sin(np.deg2rad(max_slope)))
+
+    def grow(self, members: np.ndarray, max_variation: float, min_size: int) -> np.ndarray:
+        """Region growing on the points `members` (M,) of the cluster.
+
+        Two neighbours join one region over a surface edge when both are smooth: surface
+        variation at most `max_variation` times the members' median, so the test scales with
+        the sensor noise. Regions under `min_size` points dissolve; their points and the rough
+        ones then join the region they touch, ring by ring, so creases go to one side.
+
+        Returns:
+            (M,) region id per member, -1 for points no region reaches.
+        """
+        n = self.graph.n_points
+        variation = self.variation[members]
+        inside = np.zeros(n, bool)
+        inside[members] = True
+        smooth = np.zeros(n, bool)
+        smooth[members] = variation <= max_variation * max(float(np.median(variation)), 1e-5)
+        a, b = self.graph.pairs[:, 0], self.graph.pairs[:, 1]
+        labels = components(n, self.graph.pairs[smooth[a] & smooth[b] & self.surface_edge])
+        labels[~smooth] = -1
+        sizes = np.bincount(labels[labels >= 0], minlength=1)
+        labels[(labels >= 0) & (sizes[np.maximum(labels, 0)] < min_size)] = -1
+        local = self.graph.pairs[inside[a] & inside[b]]
+        return _renumber(_attach(labels, local)[members])
+
+
+def grow_regions(
+    points: np.ndarray, graph: NeighbourGraph, max_angle: float, max_variation: float,
+    min_size: int, max_slope: float = 25.0,
+) -> np.ndarray:
+    """Normal-aware region growing over a whole cluster (see `SurfaceGraph`).
+
+    Args:
+        points: (N, 3) one merged cluster [m].
+        graph: its radius graph.
+        max_angle: largest normal change across an edge inside one leaf [deg].
+        max_variation: roughest point that may grow a region, in medians of the cluster [-].
+        min_size: fewest points of a region [-].
+        max_slope: steepest edge out of a point's tangent plane inside one leaf [deg].
+
+    Returns:
+        (N,) region id per point, -1 for points reached by no region.
+    """
+    surface = SurfaceGraph(points, graph, max_angle, max_slope)
+    return surface.grow(np.arange(len(points)), max_variation, min_size)
+
+
+def _attach(labels: np.ndarray, pairs: np.ndarray, rings: int = 8) -> np.ndarray:
+    """Gives unlabelled points the label of a labelled neighbour, one graph ring at a time."""
+    labels = labels.copy()
+    for _ in range(rings):
+        moved = False
+        for a, b in ((0, 1), (1, 0)):
+            edge = (labels[pairs[:, a]] >= 0) & (labels[pairs[:, b]] < 0)
+            if edge.any():
+                labels[pairs[edge, b]] = labels[pairs[edge, a]]
+                moved = True
+        if not moved:
+            break
+    return labels

@@ -1,0 +1,176 @@
+"""The vectorised early stages: input checks, distance cut, voxels, HSV colour, neighbour graph.
+
+The fast order cuts by distance first (one comparison per point, which also drops NaN and inf),
+then downsamples, then filters colour, and searches neighbours once: the same radius graph
+serves the outlier test, DBSCAN and the normals of the whorl splitter.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from scipy.spatial import cKDTree
+
+from perception.leaf.config import DetectorConfig
+
+
+def check_cloud(points: object, colors: object) -> tuple[np.ndarray, np.ndarray | None]:
+    """Validates the detector's inputs.
+
+    Args:
+        points: (N, 3) points [m]; rows with NaN or inf are allowed and dropped later.
+        colors: (N, 3) RGB, uint8 (or integers in 0-255, or floats in 0-1), or None.
+
+    Returns:
+        points as float64 (N, 3) and colours as uint8 (N, 3) or None.
+
+    Raises:
+        ValueError: wrong shapes, a non-numeric dtype, or colours that do not match the points.
+    """
+    pts = np.asarray(points)
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise ValueError(f"points must be an (N, 3) array [m]; got shape {pts.shape}")
+    if not (np.issubdtype(pts.dtype, np.floating) or np.issubdtype(pts.dtype, np.integer)):
+        raise ValueError(f"points must be numeric; got dtype {pts.dtype}")
+    pts = pts.astype(np.float64, copy=False)
+    if colors is None:
+        return pts, None
+    rgb = np.asarray(colors)
+    if rgb.ndim != 2 or rgb.shape[1] != 3 or len(rgb) != len(pts):
+        raise ValueError(f"colors must be (N, 3) RGB with N = {len(pts)} points; got {rgb.shape}")
+    return pts, _as_uint8(rgb)
+
+
+def _as_uint8(rgb: np.ndarray) -> np.ndarray:
+    """Colours as uint8: integers must lie in 0-255, floats in 0-1 (Open3D's convention)."""
+    if rgb.dtype == np.uint8:
+        return rgb
+    if np.issubdtype(rgb.dtype, np.integer):
+        if rgb.size and (rgb.min() < 0 or rgb.max() > 255):
+            raise ValueError("integer colors must lie in 0-255")
+        return rgb.astype(np.uint8)
+    if np.issubdtype(rgb.dtype, np.floating):
+        finite = np.nan_to_num(rgb, nan=0.0, posinf=1.0, neginf=0.0)
+        if finite.size and (finite.min() < 0 or finite.max() > 1):
+            raise ValueError("float colors must lie in 0-1; pass uint8 for 0-255")
+        return np.rint(finite * 255).astype(np.uint8)
+    raise ValueError(f"colors must be uint8 RGB; got dtype {rgb.dtype}")
+
+
+def distance_mask(points: np.ndarray, config: DetectorConfig) -> np.ndarray:
+    """(N,) bool: finite points between `min_distance` and `max_distance` from the camera."""
+    if config.cut_axis == "z":
+        d = points[:, 2]
+    else:
+        d = np.sqrt(np.einsum("ij,ij->i", points, points))
+    keep = (d > config.min_distance) & (d < config.max_distance)  # NaN compares False
+    kept = np.flatnonzero(keep)
+    bad = ~np.isfinite(points[kept]).all(axis=1)
+    keep[kept[bad]] = False
+    return keep
+
+
+def voxel_downsample(
+    points: np.ndarray, colors: np.ndarray | None, size: float
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Replaces the points of each voxel by their mean (and mean colour).
+
+    Args:
+        points: (N, 3) finite points [m].
+        colors: (N, 3) uint8 or None.
+        size: voxel edge [m]; 0 returns the input.
+
+    Returns:
+        (M, 3) voxel means [m] and (M, 3) uint8 colours or None, M <= N.
+    """
+    if size <= 0 or len(points) == 0:
+        return points, colors
+    cells = np.floor((points - points.min(axis=0)) / size).astype(np.int64)
+    span = cells.max(axis=0) + 1
+    keys = cells[:, 0] + span[0] * (cells[:, 1] + span[1] * cells[:, 2])
+    _, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
+    mean = np.column_stack([np.bincount(inverse, points[:, k]) for k in range(3)]) / counts[:, None]
+    if colors is None:
+        return mean, None
+    rgb = np.column_stack([np.bincount(inverse, colors[:, k]) for k in range(3)]) / counts[:, None]
+    return mean, np.rint(rgb).astype(np.uint8)
+
+
+def color_classes(colors: np.ndarray, config: DetectorConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Splits colours into healthy green and discoloured (yellow, brown) by HSV thresholds.
+
+    Args:
+        colors: (N, 3) uint8 RGB.
+        config: hue ranges [deg], saturation and value floors [0-1].
+
+    Returns:
+        (N,) bool green and (N,) bool discoloured; points in neither (grey, dark) are neither.
+    """
+    if len(colors) == 0:
+        return np.zeros(0, bool), np.zeros(0, bool)
+    hsv = cv2.cvtColor(np.ascontiguousarray(colors).reshape(-1, 1, 3), cv2.COLOR_RGB2HSV)
+    hue = hsv[:, 0, 0].astype(np.float32) * 2.0  # OpenCV stores hue / 2 in uint8
+    sat = hsv[:, 0, 1] >= config.min_saturation * 255
+    val = hsv[:, 0, 2] >= config.min_value * 255
+    vivid = sat & val
+    green = vivid & (hue >= config.green_hue[0]) & (hue <= config.green_hue[1])
+    low, high = config.discoloured_hue
+    discoloured = vivid & (hue >= low) & (hue <= high) & ~green
+    return green, discoloured
+
+
+@dataclass(frozen=True)
+class NeighbourGraph:
+    """Undirected radius graph of a cloud: each pair (i < j) once, with its length [m]."""
+
+    pairs: np.ndarray  # (E, 2) int64
+    length: np.ndarray  # (E,) [m]
+    n_points: int
+
+    def degree(self, radius: float | None = None) -> np.ndarray:
+        """(N,) neighbours of each point within `radius` [m] (all edges when None)."""
+        pairs = self.pairs if radius is None else self.pairs[self.length <= radius]
+        n = self.n_points
+        return np.bincount(pairs[:, 0], minlength=n) + np.bincount(pairs[:, 1], minlength=n)
+
+    def subgraph(self, keep: np.ndarray, radius: float | None = None) -> NeighbourGraph:
+        """The graph on the points where `keep` (N,) is True, renumbered in their order."""
+        new_id = np.cumsum(keep) - 1
+        mask = keep[self.pairs[:, 0]] & keep[self.pairs[:, 1]]
+        if radius is not None:
+            mask &= self.length <= radius
+        return NeighbourGraph(new_id[self.pairs[mask]], self.length[mask], int(keep.sum()))
+
+
+def radius_graph(points: np.ndarray, radius: float) -> NeighbourGraph:
+    """Builds the radius graph with one KD-tree search.
+
+    Args:
+        points: (N, 3) points [m].
+        radius: neighbour radius [m].
+
+    Returns:
+        The graph of every pair closer than `radius`.
+    """
+    if len(points) < 2:
+        return NeighbourGraph(np.zeros((0, 2), np.int64), np.zeros(0), len(points))
+    tree = cKDTree(points, balanced_tree=False, compact_nodes=False)
+    pairs = tree.query_pairs(radius, output_type="ndarray").astype(np.int64)
+    diff = points[pairs[:, 0]] - points[pairs[:, 1]]
+    return NeighbourGraph(pairs, np.sqrt(np.einsum("ij,ij->i", diff, diff)), len(points))
+
+
+def outlier_mask(points: np.ndarray, graph: NeighbourGraph, config: DetectorConfig) -> np.ndarray:
+    """(N,) bool inliers by the configured outlier test (see `DetectorConfig.outlier_method`)."""
+    if config.outlier_method == "none" or len(points) == 0:
+        return np.ones(len(points), bool)
+    if config.outlier_method == "radius":
+        return graph.degree(config.outlier_radius) >= config.outlier_min_neighbors
+    k = min(config.outlier_k, len(points) - 1)
+    if k < 1:
+        return np.ones(len(points), bool)
+    dist, _ = cKDTree(points).query(points, k + 1)
+    mean = dist[:, 1:].mean(axis=1)
+    return mean <= mean.mean() + config.outlier_std_ratio * mean.std()

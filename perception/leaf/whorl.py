@@ -1,0 +1,156 @@
+"""Splitting DBSCAN clusters that hold several touching leaves (whorls at shoot tips).
+
+A cluster is over-segmented by normal-aware region growing, level by level (a region that is no
+leaf is grown again with a stricter smoothness test), then adjacent fragments that are one blade
+(parallel midribs, similar normals, and a union that passes the leaf filters) are merged back.
+A cluster that already passes as one leaf is only split when its parts are distinct leaves.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from perception.leaf.blade import fit_blade, leaf_filter
+from perception.leaf.config import DetectorConfig
+from perception.leaf.pose import BladeFit
+from perception.leaf.segment import SurfaceGraph
+from perception.leaf.stages import radius_graph
+
+_DISTINCT_MIDRIB = 25.0  # [deg] blades of one whorl radiate; halves of one blade are parallel
+_DISTINCT_NORMAL = 20.0  # [deg]
+_FOLD_AXIS = 30.0  # [deg] normals turned about an axis this close to the midrib: one blade
+_LEVEL_STEP = 1.5  # each level divides the smoothness threshold by this [-]
+
+
+@dataclass(frozen=True)
+class Part:
+    """A fitted blade and the indices of its points in the cluster."""
+
+    fit: BladeFit
+    index: np.ndarray
+
+
+def _angle(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle between two axes, sign ignored [deg]."""
+    return float(np.degrees(np.arccos(np.clip(abs(a @ b), 0.0, 1.0))))
+
+
+def distinct(a: BladeFit, b: BladeFit) -> bool:
+    """True when two blades differ as separate leaves do, not as two halves of one blade.
+
+    Separate leaves differ in midrib direction, or in normal about an axis other than the
+    midrib; the halves of a folded blade share the midrib and are turned about it.
+    """
+    if _angle(a.rotation[:, 0], b.rotation[:, 0]) > _DISTINCT_MIDRIB:
+        return True
+    if _angle(a.rotation[:, 2], b.rotation[:, 2]) <= _DISTINCT_NORMAL:
+        return False
+    turn = np.cross(a.rotation[:, 2], b.rotation[:, 2])
+    turn /= np.linalg.norm(turn)
+    return _angle(turn, a.rotation[:, 0]) > _FOLD_AXIS
+
+
+class _Splitter:
+    """One cluster's graph, normals and hub, shared by every level of the split."""
+
+    def __init__(self, cluster: np.ndarray, config: DetectorConfig):
+        self.cluster, self.config = cluster, config
+        self.graph = radius_graph(cluster, config.split_radius)
+        self.surface = SurfaceGraph(cluster, self.graph, config.split_angle)
+        self.hub = cluster.mean(axis=0)
+
+    def fit(self, index: np.ndarray) -> BladeFit | None:
+        """The blade of cluster points `index` if it passes the leaf filters, else None."""
+        if len(index) < self.config.min_cluster_points:
+            return None
+        fit = fit_blade(self.cluster[index], self.config, hub=self.hub)
+        return fit if fit is not None and not leaf_filter(fit, self.config) else None
+
+    def regions(self, index: np.ndarray, level: int) -> list[np.ndarray]:
+        """Region growing on the points `index` at a smoothness level (0 loosest)."""
+        cfg = self.config
+        labels = self.surface.grow(index, cfg.split_variation / _LEVEL_STEP**level,
+                                   max(cfg.min_cluster_points // 2, 5))
+        return [index[labels == r] for r in range(int(labels.max(initial=-1)) + 1)]
+
+    def leaves(self, index: np.ndarray, fit: BladeFit | None, level: int) -> list[Part]:
+        """The leaves in the points `index`, whose own blade is `fit` (None if no leaf).
+
+        A region that is a leaf stays whole unless, grown again one level stricter, it falls
+        into distinct leaves; a region that is no leaf is always grown again.
+        """
+        cfg = self.config
+        deep = level < cfg.split_levels and len(index) >= 2 * cfg.min_cluster_points
+        parts = self.split(index, level) if deep else []
+        if fit is not None and not self._distinct_parts(parts, len(index)):
+            return [Part(fit, index)]
+        return parts
+
+    def split(self, index: np.ndarray, level: int) -> list[Part]:
+        """Region growing at `level`, each region resolved into leaves one level deeper."""
+        regions = self.regions(index, level)
+        if len(regions) <= 1:
+            if level + 1 >= self.config.split_levels:
+                return []
+            return self.split(regions[0] if regions else index, level + 1)
+        out: list[Part] = []
+        for region in regions:
+            out += self.leaves(region, self.fit(region), level + 1)
+        return self.merge(out)
+
+    def _distinct_parts(self, parts: list[Part], n_points: int) -> bool:
+        """True when parts cover most of n_points and two adjacent ones are distinct leaves."""
+        if len(parts) < 2 or sum(len(p.index) for p in parts) < 0.6 * n_points:
+            return False
+        return any(distinct(parts[i].fit, parts[j].fit) for i, j in self._adjacent(parts))
+
+    def merge(self, parts: list[Part]) -> list[Part]:
+        """Merges adjacent fragments of one blade while their union is a leaf."""
+        parts = list(parts)
+        changed = True
+        while changed and len(parts) > 1:
+            changed = False
+            for i, j in self._adjacent(parts):
+                if distinct(parts[i].fit, parts[j].fit):
+                    continue
+                union = np.concatenate([parts[i].index, parts[j].index])
+                fit = self.fit(union)
+                if fit is not None:
+                    parts = [p for k, p in enumerate(parts) if k not in (i, j)]
+                    parts.append(Part(fit, union))
+                    changed = True
+                    break
+        return parts
+
+    def _adjacent(self, parts: list[Part]) -> list[tuple[int, int]]:
+        """Pairs of parts joined by graph edges, most edges first."""
+        label = np.full(len(self.cluster), -1)
+        for k, part in enumerate(parts):
+            label[part.index] = k
+        a, b = label[self.graph.pairs[:, 0]], label[self.graph.pairs[:, 1]]
+        cross = (a >= 0) & (b >= 0) & (a != b)
+        if not cross.any():
+            return []
+        pair_ids = np.sort(np.column_stack([a[cross], b[cross]]), axis=1)
+        uniq, counts = np.unique(pair_ids, axis=0, return_counts=True)
+        return [(int(i), int(j)) for i, j in uniq[np.argsort(-counts)]]
+
+
+def split_cluster(cluster: np.ndarray, whole: BladeFit | None,
+                  config: DetectorConfig) -> list[Part]:
+    """Splits a DBSCAN cluster into single leaves.
+
+    Args:
+        cluster: (N, 3) the cluster's points [m].
+        whole: the cluster's own blade if it passed the leaf filters, else None.
+        config: the splitter's and the leaf filters' parameters.
+
+    Returns:
+        The leaves found; [] when none, the whole cluster when it is one leaf.
+    """
+    everything = np.arange(len(cluster))
+    if len(cluster) < 2 * config.min_cluster_points:
+        return [Part(whole, everything)] if whole is not None else []
+    return _Splitter(cluster, config).leaves(everything, whole, 0)
