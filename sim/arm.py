@@ -7,11 +7,13 @@ Named poses (Kinova angle convention) [rad]:
   and the wrist tucked in; the lowest-profile configuration of an 8 000-sample search over
   joints 2-5 (score: largest horizontal radius of the robot's collision geoms plus half their
   height) that keeps 12 mm clearance with either end-effector (their planning hulls included).
-- `field_right`: the depth camera looks level toward the robot's right (-y of the Husky and of the
-  arm base, which is mounted without rotation), upright, from about 0.65 m above the arm base:
-  an IK of the camera frame from home turned 64 deg on joint_1, so that a row's canopy beside the
-  robot fills the image as it drives; collision-free with 20 mm clearance for both end-effectors.
-Poses in `sim.poses.ARM_POSES` of the same name take precedence, so the scene and the driver agree.
+- `field_right`: the wrist camera looks level toward the robot's right (-y of the Husky and of
+  the arm base, mounted without rotation), upright, so that a row's canopy beside the robot fills
+  the image as it drives. The scene's definition in `sim.poses` (an optimisation of the camera's
+  pose at (0.42, -0.5, 0.9) m in the Husky frame) is the one used; the fallback below, used only
+  without it, is an IK of the camera frame from home turned 64 deg on joint_1 (camera 0.65 m
+  above the arm base, 20 mm clear with both end-effectors).
+Poses in `sim.poses.ARM_POSES` take precedence, so the scene and the driver agree on every name.
 """
 
 from __future__ import annotations
@@ -38,6 +40,14 @@ def _poses() -> dict[str, tuple[float, ...]]:
     except ImportError:
         return dict(NAMED_POSES)
     return {**NAMED_POSES, **ARM_POSES}
+
+
+def named_pose(name: str) -> np.ndarray:
+    """Returns (6,) joint angles of 'home', 'stow', 'field_right' (or a scene pose) [rad]."""
+    poses = _poses()
+    if name not in poses:
+        raise ValueError(f"unknown arm pose {name!r}; choose one of {tuple(poses)}")
+    return np.array(poses[name], dtype=float)
 
 
 class SimArm:
@@ -89,10 +99,7 @@ class SimArm:
 
     def named_pose(self, name: str) -> np.ndarray:
         """Returns (6,) joint angles of 'home', 'stow', 'field_right' (or a scene pose) [rad]."""
-        poses = _poses()
-        if name not in poses:
-            raise ValueError(f"unknown arm pose {name!r}; choose one of {tuple(poses)}")
-        return np.array(poses[name], dtype=float)
+        return named_pose(name)
 
     def stop(self) -> None:
         """Holds the current pose: position targets at the measured angles."""

@@ -10,7 +10,7 @@ from control.interfaces import Arm
 from control.plan_checks import PathChecker
 from control.plan_config import PlanConfig
 from control.trajectory import time_parameterize
-from sim.arm import NAMED_POSES, SimArm
+from sim.arm import SimArm, named_pose
 from sim.planning_model import build_planning_model
 
 ARM_XML = Path(__file__).resolve().parents[2] / "assets" / "kinova_j2n6s300" / "j2n6s300.xml"
@@ -70,15 +70,33 @@ def test_home_is_the_keyframe_and_unknown_poses_list_the_names(arm):
 def test_named_poses_are_collision_free(kind, name):
     model, spec = build_planning_model(kind)
     checker = PathChecker(model, spec, PlanConfig())
-    assert checker.collision_free(np.array(NAMED_POSES[name]), clearance=True), (
+    assert checker.collision_free(named_pose(name), clearance=True), (
         checker.last_contact)
 
 
 def test_field_right_turns_toward_the_robots_right():
     model, spec = build_planning_model(KINDS[0] if KINDS else "electrical")
     data = mujoco.MjData(model)
-    data.qpos[:] = NAMED_POSES["field_right"]
+    data.qpos[:] = named_pose("field_right")
     mujoco.mj_kinematics(model, data)
     camera = model.site("arm/ee/camera/depth_optical_frame").id
     view = data.site_xmat[camera].reshape(3, 3)[:, 2]
-    assert view[1] < -0.95  # looks along -y, level
+    assert view[1] < -0.9  # looks along -y (the robot's right), about level
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", KINDS)
+def test_twin_leaf_is_planned_and_executed(kind):
+    """A ground-truth leaf of the indoor twin, planned and followed in the full scene.
+
+    Regenerate the figures with `python -m benchmarks.approach_demo --ee <kind> --seed 0`.
+    """
+    from benchmarks.approach_demo import run
+
+    report = run(kind, seed=0)
+    assert report["success"], report["tried"]
+    assert report["max_tracking_error_rad"] < 0.01
+    assert report["cut_on_petiole"]
+    assert abs(report["cut_past_blade_base_mm"] - 5.0) < 2.0
+    assert report["petiole_off_axis_mm"] < 5.0
+    assert report["wood_contact_steps"] == 0

@@ -1,0 +1,133 @@
+"""Plans a leaf from the twin's ground truth and executes it in the full scene.
+
+The scene is built as the retrieval runs see it (indoor tree in front of the wrist camera, arm at
+its start pose). Ground-truth leaves are moved into the arm's base frame; the planning model holds
+the tree's wood within the arm's reach, the Husky and the ground. The nearest healthy leaf with a
+successful plan is executed by `SimArm` on the scene's position actuators, and the end pose is
+compared with the leaf: where the cutter plane sits on the petiole, and how far off its axis.
+
+    python -m benchmarks.approach_demo --ee pneumatic --seed 0 --json out/approach_demo.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from control.approach import ApproachPlanner, LeafTarget
+from sim.arm import SimArm
+from sim.planning_model import build_planning_model, husky_obstacles, tree_obstacles
+from sim.scene import SceneConfig, build_scene
+
+REACH = 1.4  # wood farther than this from the arm base is left out of the planning model [m]
+SHOULDER = np.array([0.0, 0.0, 0.2755])  # joint_2 axis above the arm base [m]
+
+
+def leaf_in_base(truth, T_base_world: np.ndarray) -> LeafTarget:
+    """A ground-truth leaf (world frame) as a planner target in the arm's base frame."""
+    R, p = T_base_world[:3, :3], T_base_world[:3, 3]
+    return LeafTarget(center=R @ truth.center + p, R=R @ truth.R, length=truth.length,
+                      width=truth.width, blade_base=R @ truth.blade_base + p,
+                      tip=R @ truth.tip + p, petiole_base=R @ truth.petiole_base + p)
+
+
+def _plan_nearest(scene, planner: ApproachPlanner, q_start: np.ndarray, max_tries: int):
+    T_base_world = np.linalg.inv(scene.T_world_base())
+    truths = [t for t in scene.leaves.ground_truth(scene.data)
+              if t.attached and t.color_class == "healthy"]
+    leaves = [(t, leaf_in_base(t, T_base_world)) for t in truths]
+    leaves.sort(key=lambda pair: np.linalg.norm(pair[1].center - SHOULDER))
+    tried = []
+    for truth, leaf in leaves[:max_tries]:
+        start = time.perf_counter()
+        plan = planner.plan(q_start, leaf)
+        tried.append((truth.index, plan.reason.value, round(time.perf_counter() - start, 4)))
+        if plan.success:
+            return truth, leaf, plan, tried
+    return None, None, None, tried
+
+
+def _cut_geometry(scene, truth_index: int) -> dict:
+    """Where the cutter plane meets the leaf now: past the blade base, and off the petiole."""
+    model, data = scene.model, scene.data
+    site = model.site(scene.names.cutter_site).id
+    p_cutter, z = data.site_xpos[site], data.site_xmat[site].reshape(3, 3)[:, 2]
+    truth = scene.leaves.ground_truth(data)[truth_index]
+    petiole = truth.petiole_base - truth.blade_base
+    along = float(petiole @ z)
+    s = float((p_cutter - truth.blade_base) @ z / along) if abs(along) > 1e-9 else np.nan
+    crossing = truth.blade_base + s * petiole
+    return {
+        "cut_past_blade_base_mm": round(float((p_cutter - truth.blade_base) @ z) * 1e3, 2),
+        "cut_on_petiole": bool(0.0 <= s <= 1.0),
+        "petiole_off_axis_mm": round(float(np.linalg.norm(crossing - p_cutter)) * 1e3, 2),
+        "stem_left_mm": round(float(np.clip(s, 0, 1) * np.linalg.norm(petiole)) * 1e3, 2),
+    }
+
+
+def _wood_contacts(scene) -> int:
+    from sim import collision
+
+    data, model = scene.data, scene.model
+    wood = [c for c in data.contact[: data.ncon]
+            if model.geom_contype[c.geom1] == collision.WOOD_CONTYPE
+            or model.geom_contype[c.geom2] == collision.WOOD_CONTYPE]
+    return len(wood)
+
+
+def run(ee: str = "electrical", seed: int = 0, max_tries: int = 30) -> dict:
+    """Builds the scene, plans the nearest plannable leaf, executes it; returns the figures."""
+    scene = build_scene(SceneConfig(setting="indoor", ee=ee), seed)
+    T_base_world = np.linalg.inv(scene.T_world_base())
+    obstacles = husky_obstacles() + tree_obstacles(scene.tree, T_base_world @ scene.T_world_tree,
+                                                   center=np.zeros(3), radius=REACH)
+    model, spec = build_planning_model(ee, obstacles, scene.config.joint5_real_limit)
+    planner = ApproachPlanner(model, spec)
+    q_start = scene.data.qpos[scene.arm_qpos_index].copy()
+    truth, leaf, plan, tried = _plan_nearest(scene, planner, q_start, max_tries)
+    report = {"ee": ee, "seed": seed, "start_pose": scene.config.start_pose, "tried": tried}
+    if plan is None:
+        return {**report, "success": False}
+    wood_contact_steps = 0
+
+    def step() -> None:
+        nonlocal wood_contact_steps
+        mujoco.mj_step(scene.model, scene.data)
+        wood_contact_steps += _wood_contacts(scene) > 0
+
+    arm = SimArm(scene.model, scene.data, scene.names.arm_joints, scene.names.arm_actuators,
+                 step=step)
+    base_before = scene.T_world_base()[:3, 3].copy()
+    with arm:
+        result = arm.follow(plan.trajectory)
+    return {**report, "success": bool(result.completed), "leaf": int(truth.index),
+            "plan_time_s": tried[-1][2], "duration_s": round(plan.trajectory.duration, 2),
+            "max_tracking_error_rad": round(result.max_tracking_error, 5),
+            "final_joint_error_rad": round(float(np.abs(result.final_positions
+                                                        - plan.q_final).max()), 5),
+            "base_drift_mm": round(float(np.linalg.norm(scene.T_world_base()[:3, 3]
+                                                        - base_before)) * 1e3, 2),
+            "wood_contact_steps": wood_contact_steps, **_cut_geometry(scene, truth.index)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ee", choices=("electrical", "pneumatic"), default="electrical")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args(argv)
+    report = run(args.ee, args.seed)
+    print(json.dumps(report, indent=2))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(report, indent=2) + "\n")
+    return 0 if report["success"] else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
