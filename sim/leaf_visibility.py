@@ -1,0 +1,90 @@
+"""Visible fraction of leaf blades in a rendered view, by analytic projection of blade samples.
+
+Each blade carries area-weighted samples of its surface (triangle centroids of its mesh). They
+are projected through the pinhole intrinsics; a sample counts as visible when the segmentation
+pixel it lands on belongs to the same leaf. Each sample is weighted by the image area its
+surface element covers, so the fraction is visible pixels over the pixels the blade would cover
+unoccluded. Out-of-image and behind-camera parts count as not visible. Camera frame as OpenCV:
+x right, y down, z forward.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+
+def mujoco_intrinsics(model: mujoco.MjModel, camera: int | str, width: int, height: int):
+    """Pinhole intrinsics of a MuJoCo camera rendered at width × height.
+
+    Returns:
+        K (3, 3) [px]; square pixels, principal point at the image centre.
+    """
+    cam_id = model.camera(camera).id
+    fy = 0.5 * height / np.tan(0.5 * np.deg2rad(model.cam_fovy[cam_id]))
+    return np.array([[fy, 0.0, 0.5 * width], [0.0, fy, 0.5 * height], [0.0, 0.0, 1.0]])
+
+
+def mujoco_camera_pose_cv(data: mujoco.MjData, camera: int | str) -> np.ndarray:
+    """T_world_cam (4, 4) of a MuJoCo camera in the OpenCV convention (z forward, y down)."""
+    cam = data.camera(camera)
+    T = np.eye(4)
+    T[:3, :3] = cam.xmat.reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
+    T[:3, 3] = cam.xpos
+    return T
+
+
+def geom_segmentation(seg: np.ndarray) -> np.ndarray:
+    """(H, W) geom ids from mujoco.Renderer's (H, W, 2) segmentation; -1 where no geom."""
+    ids = seg[..., 0].astype(np.int64)
+    return np.where(seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM), ids, -1)
+
+
+def project_samples(points_world, normals_world, areas, K, T_world_cam):
+    """Pixel coordinates and image-area weights of surface samples.
+
+    Args:
+        points_world: (..., 3) sample points [m].
+        normals_world: (..., 3) unit surface normals.
+        areas: (...) surface area per sample [m^2].
+        K: (3, 3) intrinsics [px].
+        T_world_cam: (4, 4) camera pose, OpenCV convention.
+
+    Returns:
+        u, v: (...) pixel coordinates [px]; z: (...) depth [m]; w: (...) image area [px^2].
+    """
+    R, t = T_world_cam[:3, :3], T_world_cam[:3, 3]
+    p_cam = (points_world - t) @ R
+    n_cam = normals_world @ R
+    z = p_cam[..., 2]
+    z_safe = np.where(np.abs(z) < 1e-6, 1e-6, z)
+    u = K[0, 0] * p_cam[..., 0] / z_safe + K[0, 2]
+    v = K[1, 1] * p_cam[..., 1] / z_safe + K[1, 2]
+    dist = np.linalg.norm(p_cam, axis=-1)
+    cos_view = np.abs(np.sum(n_cam * p_cam, axis=-1)) / np.maximum(dist, 1e-9)
+    w = K[0, 0] * K[1, 1] * areas * cos_view * dist / np.abs(z_safe) ** 3
+    return u, v, z, w
+
+
+def visible_weights(u, v, z, w, leaf_ids, segmentation, leaf_of_geom):
+    """Split sample weights into visible and total, per leaf.
+
+    Args:
+        u: (L, K) pixel column coordinates [px], from project_samples.
+        v: (L, K) pixel row coordinates [px].
+        z: (L, K) depths [m].
+        w: (L, K) image-area weights [px^2].
+        leaf_ids: (L,) leaf index of each row.
+        segmentation: (H, W) geom ids, -1 where no geom.
+        leaf_of_geom: (ngeom,) leaf index of each geom, -1 for others.
+
+    Returns:
+        visible: (L,) visible image area [px^2]; total: (L,) unoccluded image area [px^2].
+    """
+    H, W = segmentation.shape
+    col, row = np.floor(u).astype(np.int64), np.floor(v).astype(np.int64)
+    inside = (z > 0) & (col >= 0) & (col < W) & (row >= 0) & (row < H)
+    geom = np.where(inside, segmentation[np.clip(row, 0, H - 1), np.clip(col, 0, W - 1)], -1)
+    owner = np.where(geom >= 0, leaf_of_geom[np.clip(geom, 0, None)], -1)
+    seen = inside & (owner == np.asarray(leaf_ids)[:, None])
+    return np.sum(w * seen, axis=1), np.sum(w, axis=1)
