@@ -21,6 +21,7 @@ How each failure is measured:
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterator
 from dataclasses import replace
 
@@ -28,6 +29,7 @@ import mujoco
 import numpy as np
 
 from control.ik import IkResult, OpeningIk
+from control.interfaces import JointTrajectory
 from control.leaf_target import LeafTarget, approach_frames, rotation_angle
 from control.plan_checks import PathChecker
 from control.plan_config import PlanConfig, PlanFailure
@@ -112,21 +114,37 @@ class ApproachPlanner:
         if not self.checker.collision_free(q_start):
             detail = f"q_start is in collision: {self.checker.last_contact}"
             return ApproachPlan(False, PlanFailure.COLLISION, detail, **targets)
-        failures = []
+        failures, blocked = [], []
         for stage, line in self._approach_lines(q_start, T_offset, T_final):
             if not line.converged:
                 failures.append(_failed(line, ("offset pose: ", "approach: ")[stage - 1],
                                         targets, stage))
                 continue
-            transit = self._transit(q_start, line.path[0])
-            if not transit.converged:
-                failures.append(_failed(transit, "transit: ", targets, 3, q_offset=line.path[0]))
+            transit = self._direct_transit(q_start, line.path[0])
+            if transit is None:  # joint lines blocked: a collision-avoiding move, later
+                blocked.append(line)
                 continue
-            plan = self._timed(transit, line, targets)
-            if plan.success:
+            plan = self._checked(transit, line, targets, failures)
+            if plan is not None:
                 return plan
-            failures.append(plan)
+        for line in blocked:
+            transit = self._avoiding_transit(q_start, line.path[0])
+            plan = self._checked(transit, line, targets, failures)
+            if plan is not None:
+                return plan
         return max(failures, key=lambda p: p.stage)
+
+    def _checked(self, transit: IkResult, line: IkResult, targets: dict,
+                 failures: list[ApproachPlan]) -> ApproachPlan | None:
+        """Times and checks a plan; returns it on success, else records the failure."""
+        if not transit.converged:
+            failures.append(_failed(transit, "transit: ", targets, 3, q_offset=line.path[0]))
+            return None
+        plan = self._timed(transit, line, targets)
+        if plan.success:
+            return plan
+        failures.append(plan)
+        return None
 
     def _approach_lines(self, q_start: np.ndarray, T_offset: np.ndarray,
                         T_final: np.ndarray) -> Iterator[tuple[int, IkResult]]:
@@ -149,16 +167,33 @@ class ApproachPlanner:
                 # it with the offset-pose failures, not as a deviation of a reachable approach.
                 yield (2 if back.converged else 1), back
 
-    def _transit(self, q_start: np.ndarray, q_offset: np.ndarray) -> IkResult:
-        """Returns the transit to q_offset.
+    def _direct_transit(self, q_start: np.ndarray, q_offset: np.ndarray) -> IkResult | None:
+        """The joint-space line to q_offset, or two lines through a via pose, if one is clear.
 
-        That is the joint-space line when it is collision-free, else a joint move bent by the
-        collision limits (decimated to smooth waypoints).
+        Returns None when all are blocked, and a COLLISION result when q_offset itself is not
+        clear. Via poses: the start's arm folded as at home, turned to the start's and to the
+        goal's joint_1 (the arm retracts, swings at the base, then extends).
         """
-        if not self.checker.collision_free(q_offset, clearance=True):
-            return IkResult([q_offset], PlanFailure.COLLISION, self.checker.last_contact)
-        if self.checker.segment_free(q_start, q_offset):
-            return IkResult([q_start, q_offset])
+        checker = self.checker
+        if not checker.collision_free(q_offset, clearance=True):
+            return IkResult([q_offset], PlanFailure.COLLISION, checker.last_contact)
+        if checker.segment_free(q_start, q_offset):
+            return IkResult([q_start, q_offset], segments=True)
+        for q_via in self._vias(q_start, q_offset):
+            if checker.segment_free(q_start, q_via) and checker.segment_free(q_via, q_offset):
+                return IkResult([q_start, q_via, q_offset], segments=True)
+        return None
+
+    def _vias(self, q_start: np.ndarray, q_offset: np.ndarray) -> list[np.ndarray]:
+        vias = []
+        for joint_1 in (q_start[0], q_offset[0]):
+            q_via = _unwrap_near(self.spec.q_home, q_start, self._continuous)
+            q_via[0] = joint_1
+            vias.append(q_via)
+        return vias
+
+    def _avoiding_transit(self, q_start: np.ndarray, q_offset: np.ndarray) -> IkResult:
+        """A joint move bent by the collision limits (decimated to smooth waypoints)."""
         moved = self.ik.move_joints(q_start, q_offset, self.config.max_transit_iterations)
         if moved.converged:
             moved.path = list(decimate(np.array(moved.path), self.config.transit_spacing))
@@ -166,8 +201,7 @@ class ApproachPlanner:
 
     def _timed(self, transit: IkResult, line: IkResult, targets: dict) -> ApproachPlan:
         cfg, spec = self.config, self.spec
-        first = time_parameterize(np.array(transit.path), spec.v_max, spec.a_max, cfg.control_dt,
-                                  grid_step=0.02)
+        first = self._time_transit(transit)
         second = time_parameterize(np.array(line.path), spec.v_max, spec.a_max, cfg.control_dt,
                                    s=np.array(line.arc), s_dot_max=cfg.approach_speed,
                                    grid_step=0.002)
@@ -177,7 +211,7 @@ class ApproachPlanner:
                       position_error=line.position_error,
                       orientation_error=line.orientation_error, **targets)
         reason, detail, deviation = self.checker.check(trajectory, approach_start, targets,
-                                                       transit_checked=len(transit.path) == 2)
+                                                       transit_checked=transit.segments)
         if reason is not PlanFailure.NONE:
             return ApproachPlan(False, reason, detail, stage=4, line_deviation=deviation, **common)
         return ApproachPlan(
@@ -185,6 +219,16 @@ class ApproachPlanner:
             line_deviation=deviation, transit_duration=first.duration,
             approach_duration=second.duration, stage=5, **common,
         )
+
+
+    def _time_transit(self, transit: IkResult) -> JointTrajectory:
+        spec, dt = self.spec, self.config.control_dt
+        path = np.array(transit.path)
+        if not transit.segments:
+            return time_parameterize(path, spec.v_max, spec.a_max, dt, grid_step=0.02)
+        legs = [time_parameterize(path[i : i + 2], spec.v_max, spec.a_max, dt)
+                for i in range(len(path) - 1)]
+        return functools.reduce(concatenate, legs)
 
 
 def _reversed(line: IkResult, final: IkResult) -> IkResult:

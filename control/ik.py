@@ -7,13 +7,12 @@ against their hard limits. When the IK cannot converge, the reason is read off t
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import mink
 import mujoco
 import numpy as np
 
 from control.leaf_target import rotation_angle
+from control.line_ik import IkResult, LineFollowing
 from control.plan_config import PlanConfig, PlanFailure
 from control.robot_spec import RobotSpec
 
@@ -24,32 +23,7 @@ _NEAR = 1e-3  # slack when reading an active limit off the final state [rad] or 
 _REANCHOR = 0.02
 
 
-@dataclass
-class IkResult:
-    """Outcome of one IK run.
-
-    Attributes:
-        path: configurations visited, the start first [rad].
-        reason: PlanFailure.NONE when converged.
-        detail: what blocked the IK, naming joints or geoms.
-        position_error: final distance to the target [m]. orientation_error: [rad].
-        arc: for line following, the distance along the line of each path entry [m].
-    """
-
-    path: list[np.ndarray]
-    reason: PlanFailure = PlanFailure.NONE
-    detail: str = ""
-    position_error: float = 0.0
-    orientation_error: float = 0.0
-    arc: list[float] = field(default_factory=list)
-
-    @property
-    def converged(self) -> bool:
-        """True when the IK reached its target."""
-        return self.reason is PlanFailure.NONE
-
-
-class OpeningIk:
+class OpeningIk(LineFollowing):
     """mink IK for the opening site of one planning model (tasks and limits built once)."""
 
     def __init__(self, model: mujoco.MjModel, spec: RobotSpec, config: PlanConfig) -> None:
@@ -196,53 +170,3 @@ class OpeningIk:
             if distance < best:
                 best, pair = distance, (model.geom(geom_a).name, model.geom(geom_b).name)
         return float(best), pair
-
-    def follow_line(self, q_offset: np.ndarray, T_offset: np.ndarray,
-                    T_final: np.ndarray) -> IkResult:
-        """Tracks IK targets spaced `approach_step` apart on the segment from offset to final.
-
-        Fails with APPROACH_DEVIATES when the opening leaves the line tolerances or misses the
-        final pose, unless a joint limit is what holds it back. Runs without the collision limit:
-        on a fixed line a 6-dof arm has no freedom to avoid anything, only to leave the line;
-        the planner checks the approach's clearance instead.
-        """
-        cfg = self.config
-        p_offset, p_final = T_offset[:3, 3], T_final[:3, 3]
-        length = float(np.linalg.norm(p_final - p_offset))
-        n_targets = max(1, int(np.ceil(length / cfg.approach_step)))
-        self.configuration.update(q_offset)
-        result = IkResult(path=[np.array(q_offset, dtype=float)], arc=[0.0])
-        T_target = T_final.copy()
-        for k in range(1, n_targets + 1):
-            T_target[:3, 3] = p_offset + (p_final - p_offset) * (k / n_targets)
-            self.frame_task.set_target(mink.SE3.from_matrix(T_target))
-            self.posture_task.set_target(self.configuration.q)
-            last = k == n_targets
-            for _ in range(cfg.waypoint_iterations + (cfg.final_iterations if last else 0)):
-                if self._done(T_target, result, loose=not last):
-                    break
-                violation = self._step(limits=self.reach_limits)
-                if violation:
-                    return self._fail(result, PlanFailure.JOINT_LIMIT, violation, T_target)
-            self._done(T_target, result)
-            result.path.append(self.configuration.q.copy())
-            result.arc.append(length * k / n_targets)
-            if not self._within(result, last):
-                return self._deviated(result, T_target)
-        return result
-
-    def _within(self, result: IkResult, last: bool) -> bool:
-        cfg = self.config
-        if last:
-            return (result.position_error <= cfg.position_tolerance
-                    and result.orientation_error <= cfg.orientation_tolerance)
-        return (result.position_error <= cfg.line_position_tolerance
-                and result.orientation_error <= cfg.line_orientation_tolerance)
-
-    def _deviated(self, result: IkResult, T_target: np.ndarray) -> IkResult:
-        reason, detail = self.diagnose(collisions=False)
-        if reason is PlanFailure.UNREACHABLE:
-            reason = PlanFailure.APPROACH_DEVIATES
-            detail = (f"opening {result.position_error * 1e3:.1f} mm, "
-                      f"{np.degrees(result.orientation_error):.1f} deg off the approach line")
-        return self._fail(result, reason, detail, T_target)

@@ -128,12 +128,23 @@ def test_obstacle_on_the_transit_gives_a_detour_that_stays_clear(planning, reach
         assert detour.reason is PlanFailure.COLLISION
 
 
-def test_straight_line_check_reports_approach_deviates(planning, reachable):
+def test_opening_that_cannot_keep_to_the_line_is_approach_deviates(planning, reachable):
+    model, spec = planning
+    leaf, plan = reachable
+    # starting at the offset pose with the IK held to 1 mrad per step: the opening lags
+    sluggish = PlanConfig(reach_step=0.001, waypoint_iterations=1, final_iterations=1)
+    deviating = plan_approach(model, spec, plan.q_offset, leaf, sluggish)
+    assert not deviating.success and deviating.reason is PlanFailure.APPROACH_DEVIATES
+    assert "off the approach line" in deviating.detail
+
+
+def test_tight_line_tolerance_is_met_by_inserting_targets(planning, reachable):
     model, spec = planning
     leaf, _ = reachable
-    strict = PlanConfig(line_position_tolerance=2e-5, line_orientation_tolerance=np.radians(2e-3))
+    strict = PlanConfig(line_position_tolerance=1e-4, line_orientation_tolerance=np.radians(0.01))
     plan = plan_approach(model, spec, spec.q_home, leaf, strict)
-    assert not plan.success and plan.reason is PlanFailure.APPROACH_DEVIATES
+    assert plan.success, plan.detail
+    assert plan.line_deviation[0] <= 1e-4 and plan.line_deviation[1] <= np.radians(0.01)
 
 
 def test_far_leaf_is_unreachable(planner, planning):
