@@ -36,7 +36,7 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     return q
 
 
-def _msh_bytes(verts: np.ndarray, faces: np.ndarray) -> bytes:
+def msh_bytes(verts: np.ndarray, faces: np.ndarray) -> bytes:
     """MuJoCo's binary .msh: int32 counts (vertices, normals, texcoords, faces), then data."""
     header = np.array([len(verts), 0, 0, len(faces)], dtype=np.int32)
     return header.tobytes() + verts.astype("<f4").tobytes() + faces.astype("<i4").tobytes()
@@ -52,7 +52,7 @@ def add_blade_mesh(asset, leaf: LeafSpec) -> None:
                                          leaf_shape.TEMPLATE_BY_NAME[leaf.template],
                                          leaf.droop, leaf.fold)
     asset.add("mesh", name=mesh_name(leaf.index), inertia="shell",
-              file=mjcf.Asset(_msh_bytes(verts, faces), ".msh"))
+              file=mjcf.Asset(msh_bytes(verts, faces), ".msh"))
 
 
 def collision_half_size(leaf: LeafSpec) -> np.ndarray:
@@ -103,9 +103,10 @@ def add_leaf_geoms(parent, leaf: LeafSpec, T_parent_tree: np.ndarray, prefix: st
                size=collision_half_size(leaf), pos=centre, quat=quat, group=COLLISION_GROUP,
                contype=contype, conaffinity=conaffinity, rgba=[0.2, 0.6, 0.2, 0.4], mass=0)
     fromto = np.concatenate([Rp @ leaf.petiole_base + tp, Rp @ leaf.blade_base + tp])
-    parent.add("geom", name=f"{prefix}_petiole", type="capsule", fromto=fromto,
-               size=[PETIOLE_RADIUS], rgba=rgba, material="tree_leaf", group=VISUAL_GROUP,
-               contype=0, conaffinity=0, mass=0)
+    # A square box draws in 12 triangles, a capsule in ~950; at camera range they look alike.
+    parent.add("geom", name=f"{prefix}_petiole", type="box", fromto=fromto,
+               size=[PETIOLE_RADIUS, PETIOLE_RADIUS], rgba=rgba, material="tree_leaf",
+               group=VISUAL_GROUP, contype=0, conaffinity=0, mass=0)
     parent.add("geom", name=f"{prefix}_petiole_collision", type="capsule", fromto=fromto,
                size=[PETIOLE_RADIUS], group=COLLISION_GROUP, contype=contype,
                conaffinity=conaffinity, rgba=[0.2, 0.6, 0.2, 0.4], mass=0)

@@ -111,7 +111,7 @@ class PoolMixin:
         if stem > surgery.MIN_STUB:
             for g, src in ((pet, f.geoms[i, 2]), (pet_col, f.geoms[i, 3])):
                 surgery.copy_geom_shape(m, g, src)
-                surgery.set_capsule(m, g, base - stem * stem_dir, base)
+                surgery.set_rod(m, g, base - stem * stem_dir, base)
             surgery.enable_leaf_collisions(m, pet_col)
         mass = leaf_mjcf.blade_mass(leaf)
         surgery.set_pool_inertia(m, self.pool_body[k], self._pool_dof[k], mass,
@@ -130,7 +130,7 @@ class PoolMixin:
             if stump < surgery.MIN_STUB:
                 surgery.hide_geom(m, g)
             else:
-                surgery.set_capsule(m, g, p0, p0 + stump * (p1 - p0) / np.linalg.norm(p1 - p0))
+                surgery.set_rod(m, g, p0, p0 + stump * (p1 - p0) / np.linalg.norm(p1 - p0))
 
     def reset(self, data: mujoco.MjData) -> None:
         """Undo every sever: restore the model fields, park the pool bodies, re-attach leaves.

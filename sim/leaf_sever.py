@@ -71,24 +71,22 @@ def set_geom_pose(model: mujoco.MjModel, g: int, pos, quat) -> None:
     model.geom_sameframe[g] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
 
 
-def set_capsule(model: mujoco.MjModel, g: int, p0: np.ndarray, p1: np.ndarray) -> None:
-    """Make capsule geom g span p0→p1 in its body's frame (pose, half length and bounds)."""
+def set_rod(model: mujoco.MjModel, g: int, p0: np.ndarray, p1: np.ndarray) -> None:
+    """Make petiole geom g (a capsule, or a square box) span p0→p1 in its body's frame."""
     axis = p1 - p0
     half = 0.5 * float(np.linalg.norm(axis))
     quat = np.empty(4)
     mujoco.mju_quatZ2Vec(quat, axis / max(2 * half, 1e-12))
     set_geom_pose(model, g, 0.5 * (p0 + p1), quat)
-    model.geom_size[g, :2] = (PETIOLE_RADIUS, half)
-    model.geom_rbound[g] = PETIOLE_RADIUS + half
-    model.geom_aabb[g] = (0.0, 0.0, 0.0, PETIOLE_RADIUS, PETIOLE_RADIUS, PETIOLE_RADIUS + half)
-
-
-def capsule_ends(model: mujoco.MjModel, g: int) -> tuple[np.ndarray, np.ndarray]:
-    """End points of capsule geom g in its body's frame [m]."""
-    mat = np.empty(9)
-    mujoco.mju_quat2Mat(mat, model.geom_quat[g])
-    offset = model.geom_size[g, 1] * mat.reshape(3, 3)[:, 2]
-    return model.geom_pos[g] - offset, model.geom_pos[g] + offset
+    r = PETIOLE_RADIUS
+    if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+        model.geom_size[g] = (r, r, half)
+        model.geom_rbound[g] = np.sqrt(2 * r**2 + half**2)
+        model.geom_aabb[g] = (0.0, 0.0, 0.0, r, r, half)
+    else:
+        model.geom_size[g, :2] = (r, half)
+        model.geom_rbound[g] = r + half
+        model.geom_aabb[g] = (0.0, 0.0, 0.0, r, r, r + half)
 
 
 def cut_parameter(cut_world, petiole_base, blade_base, R, length):

@@ -12,8 +12,11 @@ from dataclasses import dataclass
 import numpy as np
 
 BLADE_THICKNESS = 0.0005  # [m] avocado blades are leathery, about 0.3-0.5 mm thick
-_N_STATIONS = 9  # rows of vertices along the midrib, base and tip points excluded
-_N_ACROSS = 7  # vertices per row, edge to edge
+# Rows of vertices along the midrib (base and tip points excluded) and vertices per row: 128
+# triangles per blade. Software rasterisers pay per triangle, and 8 x 5 still draws the outline
+# and the midrib fold smoothly at camera range.
+_N_STATIONS = 8
+_N_ACROSS = 5
 
 
 @dataclass(frozen=True)
@@ -106,20 +109,15 @@ def _top_faces() -> np.ndarray:
     return np.array(faces, dtype=np.int32)
 
 
-def _rim_loop() -> np.ndarray:
-    """Outline vertex ids of the top surface, counter-clockwise seen from +z."""
-    vid = 1 + np.arange(_N_STATIONS * _N_ACROSS).reshape(_N_STATIONS, _N_ACROSS)
-    tip = 1 + _N_STATIONS * _N_ACROSS
-    return np.concatenate([[0], vid[:, 0], [tip], vid[::-1, -1]])
-
-
 _TOP_FACES = _top_faces()
-_RIM = _rim_loop()
 N_TOP = 2 + _N_STATIONS * _N_ACROSS
 
 
 def blade_mesh(length, width, template, droop, fold) -> tuple[np.ndarray, np.ndarray]:
-    """Closed thin blade mesh (top, bottom and rim), centre frame.
+    """Two-sided thin blade mesh (top surface, and a bottom one a blade thickness below).
+
+    The renderer culls back faces, so each side needs its own outward triangles; a rim would
+    be under a pixel wide and is left out.
 
     Args:
         length: Blade length [m].
@@ -133,10 +131,7 @@ def blade_mesh(length, width, template, droop, fold) -> tuple[np.ndarray, np.nda
     """
     top = _top_vertices(length, width, template, droop, fold)
     bottom = top - np.array([0.0, 0.0, BLADE_THICKNESS])
-    n = len(top)
-    a, b = _RIM, np.roll(_RIM, -1)
-    rim = np.concatenate([np.stack([a, a + n, b], 1), np.stack([b, a + n, b + n], 1)])
-    faces = np.concatenate([_TOP_FACES, _TOP_FACES[:, ::-1] + n, rim])
+    faces = np.concatenate([_TOP_FACES, _TOP_FACES[:, ::-1] + len(top)])
     return np.concatenate([top, bottom]), faces.astype(np.int32)
 
 

@@ -18,6 +18,7 @@ import numpy as np
 from dm_control import mjcf
 
 from sim import collision
+from sim.bark_mesh import bark_mesh
 from sim.leaf_mjcf import (
     COLLISION_GROUP,
     PETIOLE_RADIUS,
@@ -26,13 +27,14 @@ from sim.leaf_mjcf import (
     add_dynamic_leaf,
     add_leaf_geoms,
     mesh_name,
+    msh_bytes,
 )
 from sim.tree import TreeSpec
 
 BARK_RGBA = (0.36, 0.27, 0.2, 1.0)
 POOL_PARK_DEPTH = 5.0  # [m] below the ground, where unused severed-leaf bodies wait
 POOL_NOMINAL_MASS = 1e-3  # [kg] replaced by the severed leaf's own mass at run time
-WOOD_GROUP = 1  # wood capsules are primitives that both render and collide
+WOOD_GROUP = 1  # the pot both renders and collides
 
 
 def pool_park_position(pos_world: np.ndarray, k: int) -> np.ndarray:
@@ -47,17 +49,20 @@ def _add_materials(asset) -> None:
     asset.add("material", name="tree_soil", rgba=(0.22, 0.16, 0.11, 1.0), specular=0.0)
 
 
-def _wood(body, name, fromto, radius) -> None:
-    body.add("geom", name=name, type="capsule", fromto=fromto, size=[radius],
-             material="tree_bark", group=WOOD_GROUP, contype=collision.WOOD_CONTYPE,
-             conaffinity=collision.WOOD_CONAFFINITY)
-
-
-def _add_wood(body, tree: TreeSpec) -> None:
-    """Trunk (branch 0), branches and the pot with its soil as static geoms of `body`."""
+def _add_wood(root, body, tree: TreeSpec) -> None:
+    """Bark (one visual mesh), trunk and branch collision capsules, pot and soil, on `body`."""
+    verts, faces = bark_mesh(np.array([b.start for b in tree.branches]),
+                             np.array([b.end for b in tree.branches]),
+                             np.array([b.radius for b in tree.branches]))
+    root.asset.add("mesh", name="tree_bark_mesh", inertia="shell",
+                   file=mjcf.Asset(msh_bytes(verts, faces), ".msh"))
+    body.add("geom", name="bark", type="mesh", mesh="tree_bark_mesh", material="tree_bark",
+             group=VISUAL_GROUP, contype=0, conaffinity=0)
     for b in tree.branches:
         name = "trunk" if b.index == 0 else f"branch_{b.index:03d}"
-        _wood(body, name, np.concatenate([b.start, b.end]), b.radius)
+        body.add("geom", name=name, type="capsule", fromto=np.concatenate([b.start, b.end]),
+                 size=[b.radius], rgba=BARK_RGBA, group=COLLISION_GROUP,
+                 contype=collision.WOOD_CONTYPE, conaffinity=collision.WOOD_CONAFFINITY)
     if tree.pot is not None:
         p = tree.pot
         body.add("geom", name="pot", type="cylinder", size=[p.radius, 0.5 * p.height],
@@ -82,9 +87,9 @@ def _add_pool_slot(worldbody, k: int, pos: np.ndarray) -> None:
              material="tree_leaf", group=VISUAL_GROUP, contype=0, conaffinity=0, mass=0)
     body.add("geom", name=f"{name}_blade_collision", type="box", size=[0.04, 0.02, 0.002],
              rgba=hidden, group=COLLISION_GROUP, contype=0, conaffinity=0, mass=0)
-    body.add("geom", name=f"{name}_petiole", type="capsule", size=[PETIOLE_RADIUS, 0.01],
-             rgba=hidden, material="tree_leaf", group=VISUAL_GROUP, contype=0, conaffinity=0,
-             mass=0)
+    body.add("geom", name=f"{name}_petiole", type="box",
+             size=[PETIOLE_RADIUS, PETIOLE_RADIUS, 0.01], rgba=hidden, material="tree_leaf",
+             group=VISUAL_GROUP, contype=0, conaffinity=0, mass=0)
     body.add("geom", name=f"{name}_petiole_collision", type="capsule",
              size=[PETIOLE_RADIUS, 0.01], rgba=hidden, group=COLLISION_GROUP, contype=0,
              conaffinity=0, mass=0)
@@ -112,7 +117,7 @@ def add_tree(root: mjcf.RootElement, tree: TreeSpec, pos_world, yaw: float,
         add_blade_mesh(root.asset, leaf)
     body = root.worldbody.add("body", name="tree", pos=np.asarray(pos_world, dtype=float),
                               quat=[np.cos(0.5 * yaw), 0.0, 0.0, np.sin(0.5 * yaw)])
-    _add_wood(body, tree)
+    _add_wood(root, body, tree)
     foliage = body.add("body", name="tree_foliage")
     degrees = root.compiler.angle != "radian"
     for leaf in tree.leaves:

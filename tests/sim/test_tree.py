@@ -130,15 +130,15 @@ def test_bad_config_is_rejected_with_the_valid_choices(change, match):
         dataclasses.replace(TreeConfig.indoor(), **change)
 
 
-def test_blade_mesh_is_closed_and_outward():
+def test_blade_mesh_faces_out_on_both_sides():
     template = leaf_shape.TEMPLATES[2]
     verts, faces = leaf_shape.blade_mesh(0.09, 0.048, template, 4.0, 20.0)
-    edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), 1)
-    _, counts = np.unique(edges, axis=0, return_counts=True)
-    assert np.all(counts == 2)
     tri = verts[faces]
-    volume = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6
+    normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    half = len(faces) // 2
+    assert np.all(normals[:half, 2] > 0) and np.all(normals[half:, 2] < 0)
+    np.testing.assert_allclose(tri[half:].mean(axis=(0, 1)) + [0, 0, leaf_shape.BLADE_THICKNESS],
+                               tri[:half].mean(axis=(0, 1)), atol=1e-12)
     _, _, areas = leaf_shape.blade_samples(0.09, 0.048, template, 4.0, 20.0)
-    assert np.isclose(volume, areas.sum() * leaf_shape.BLADE_THICKNESS, rtol=0.05)
     assert 0.55 < areas.sum() / (0.09 * 0.048) < 0.8  # elliptic outline with a pointed tip
     np.testing.assert_allclose(np.abs(verts[:, 0]).max(), 0.045)
