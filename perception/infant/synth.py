@@ -1,0 +1,258 @@
+"""Generator of infant-reaching datasets in the documented CSV format.
+
+Sitting infants of 3-12 months reach for toys presented at varied places. Reach durations follow
+the seed's Figs 2.3-2.5 (neurodivergent infants' reaches shorter); kinematics are sums of
+minimum-jerk submovements; a camera (front, oblique, side or rear view) turns the 3-D scene into
+boxes with occlusion, detector noise and missed detections.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from perception.infant import synth_camera as cam
+from perception.infant.schema import InfantDataset, Reach, VideoBoxes, VideoInfo
+from perception.infant.synth_motion import motor_profile
+from perception.infant.synth_video import HAND_RADIUS_M, PALM_M, VideoPlan, annotate, build_timeline
+
+DURATION_BINS_FRAMES = ((3, 7), (8, 15), (16, 30), (31, 48), (49, 63))
+"""Duration bins of the seed's Fig 2.3 [frames]."""
+TYPICAL_BIN_P = (0.344, 0.248, 0.331, 0.064, 0.013)
+"""Fig 2.3, left hand: 34.41% 3-7, 59.24% 3-15, 6.37% 31-48, 1.27% 49-63 frames."""
+DIVERGENT_BIN_P = (0.636, 0.2, 0.12, 0.044, 0.0)
+"""Fig 2.4: 63.64% of neurodivergent infants' reaches last 3-7 frames."""
+SEED_FPS = 10.0
+"""Frame rate assumed for the seed's frame counts [frames/s] (a 3-frame reach is 0.3 s)."""
+
+
+@dataclass(frozen=True)
+class SynthConfig:
+    """What to generate.
+
+    Attributes:
+        videos: Number of videos.
+        subjects: Number of infants (each has at least one video); None: about 2 per 3 videos.
+        seed: Seed of the only random generator used.
+        fps: Frame rate [frames/s]; durations scale from the seed's frames at `SEED_FPS`.
+        age_months: Range of ages [months].
+        neurodivergent_fraction: Share of infants with a diagnosis.
+        reaches_per_video: Inclusive range of reaches per video.
+        bimanual_fraction: Share of reaches made with both hands.
+        view_weights: Relative frequency of front, oblique, side and rear camera views.
+        miss_rate: Share of frames in which the detector misses a visible hand (objects 0.6×).
+        image_sizes: Candidate (width, height) [px].
+        distractor_p: Chance that a second toy lies on the floor in the video.
+    """
+
+    videos: int = 60
+    subjects: int | None = None
+    seed: int = 0
+    fps: float = 10.0
+    age_months: tuple[float, float] = (3.0, 12.0)
+    neurodivergent_fraction: float = 0.18
+    reaches_per_video: tuple[int, int] = (2, 8)
+    bimanual_fraction: float = 0.12
+    view_weights: tuple[float, float, float, float] = (0.3, 0.35, 0.25, 0.1)
+    miss_rate: float = 0.05
+    image_sizes: tuple[tuple[int, int], ...] = ((640, 360), (854, 480), (1280, 720), (1920, 1080))
+    distractor_p: float = 0.25
+
+    def __post_init__(self) -> None:
+        n_subjects = self.subjects if self.subjects is not None else self.videos
+        if self.videos < 1 or not 1 <= n_subjects <= self.videos:
+            raise ValueError(
+                f"need videos >= 1 and 1 <= subjects <= videos, got {self.videos} "
+                f"videos and {self.subjects} subjects"
+            )
+        if self.fps <= 0:
+            raise ValueError(f"fps must be > 0 [frames/s], got {self.fps}")
+        low, high = self.age_months
+        if not 0 < low <= high:
+            raise ValueError(
+                f"age_months must be a range (low, high) [months], got {self.age_months}"
+            )
+        if not 1 <= self.reaches_per_video[0] <= self.reaches_per_video[1]:
+            raise ValueError(
+                f"reaches_per_video must be (low >= 1, high >= low), got {self.reaches_per_video}"
+            )
+        for name in ("neurodivergent_fraction", "bimanual_fraction", "miss_rate", "distractor_p"):
+            if not 0 <= getattr(self, name) < 1:
+                raise ValueError(f"{name} must be in [0, 1), got {getattr(self, name)}")
+        if len(self.view_weights) != len(cam.VIEWS) or min(self.view_weights) < 0:
+            raise ValueError(f"view_weights: {len(cam.VIEWS)} non-negative weights for {cam.VIEWS}")
+
+    @property
+    def n_subjects(self) -> int:
+        """The number of infants."""
+        return self.subjects if self.subjects is not None else max(1, round(self.videos * 2 / 3))
+
+
+@dataclass(frozen=True)
+class Subject:
+    """A generated infant."""
+
+    subject: str
+    age_months: float
+    sex: str
+    neurodivergent: bool
+    right_p: float
+
+
+def sample_subjects(config: SynthConfig, rng: np.random.Generator) -> list[Subject]:
+    """Infants with ages, sexes, diagnoses and a right-hand preference (seed: 217 of 375 right)."""
+    out = []
+    for i in range(config.n_subjects):
+        nd = bool(rng.random() < config.neurodivergent_fraction)
+        prefix = "D" if nd else "T"
+        out.append(
+            Subject(
+                f"{prefix}{i + 1:03d}",
+                float(np.round(rng.uniform(*config.age_months) * 2) / 2),
+                str(rng.choice(["M", "F"])),
+                nd,
+                float(rng.beta(5.8, 4.2)),
+            )
+        )
+    return out
+
+
+def sample_duration_frames(neurodivergent: bool, fps: float, rng: np.random.Generator) -> int:
+    """A reach duration [frames] drawn from the seed's histogram, uniform within a bin."""
+    p = np.array(DIVERGENT_BIN_P if neurodivergent else TYPICAL_BIN_P)
+    low, high = DURATION_BINS_FRAMES[rng.choice(len(p), p=p / p.sum())]
+    return max(3, round(rng.integers(low, high + 1) * fps / SEED_FPS))
+
+
+def _hand_for(subject: Subject, config: SynthConfig, rng: np.random.Generator) -> str:
+    if rng.random() < config.bimanual_fraction:
+        return "both"
+    return "right" if rng.random() < subject.right_p else "left"
+
+
+def _detect(
+    camera: cam.Camera,
+    centres: np.ndarray,
+    radius: float,
+    aspect: float,
+    sd: float,
+    rate: float,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Noisy detector boxes (T, 4) [px] of a sphere track, NaN where missed or off-image."""
+    boxes, _ = cam.sphere_boxes(camera, centres, radius, aspect)
+    boxes = cam.detector_noise(boxes, sd, rng)
+    boxes[cam.miss_mask(len(boxes), rate, 2.0, rng)] = np.nan
+    return cam.clip_to_image(boxes, camera.width, camera.height)
+
+
+def _hidden(mask: np.ndarray, p: float, rng: np.random.Generator) -> np.ndarray:
+    return mask & (rng.random(len(mask)) < p)
+
+
+def render(
+    tl,
+    plan: VideoPlan,
+    camera: cam.Camera,
+    config: SynthConfig,
+    has_distractor: bool,
+    rng: np.random.Generator,
+) -> list[tuple[int, str, tuple[float, ...]]]:
+    """Boxes of every frame as (frame, label, xyxy [px]) rows, missed detections left out."""
+    times = np.arange(int(tl.end_s * plan.fps) + 1) / plan.fps
+    hands = [tl.hands[h].at(times) for h in range(2)]
+    obj = tl.obj.at(times)
+    body_c = np.array([c for c, _ in cam.BODY_SPHERES])
+    body_r = np.array([r for _, r in cam.BODY_SPHERES])
+    r_obj, r_hand = plan.object_radius_m, HAND_RADIUS_M * rng.uniform(0.85, 1.1)
+    shake = np.cumsum(rng.normal(0, 0.0015 * camera.width, (len(times), 2)), axis=0) * 0.2
+    tracks = {}
+    for h, label in enumerate(("left_hand", "right_hand")):
+        box = _detect(camera, hands[h], r_hand, rng.uniform(0.8, 1.25), 0.05, config.miss_rate, rng)
+        hidden = cam.hidden_behind(camera, hands[h], body_c, body_r)
+        hidden |= _hidden(
+            cam.hidden_behind(camera, hands[h], obj[:, None], np.array([r_obj])), 0.7, rng
+        )
+        box[_hidden(hidden, 0.9, rng)] = np.nan
+        tracks[label] = box
+    box = _detect(camera, obj, r_obj, rng.uniform(0.6, 1.6), 0.04, 0.6 * config.miss_rate, rng)
+    in_hand = cam.hidden_behind(camera, obj, np.stack(hands, axis=1), np.full(2, 0.8 * r_hand))
+    box[_hidden(in_hand, 0.6, rng)] = np.nan
+    tracks["object"] = box
+    tracks["infant"] = cam.detector_noise(cam.infant_boxes(camera, len(times)), 0.015, rng)
+    rows = []
+    for label, boxes in tracks.items():
+        for f in np.flatnonzero(np.isfinite(boxes).all(axis=1)):
+            xyxy = boxes[f] + np.tile(shake[f], 2)
+            rows.append((int(f), label, tuple(float(round(x, 2)) for x in xyxy)))
+    if has_distractor:
+        rows += _distractor_rows(camera, len(times), rng)
+    return rows
+
+
+def _distractor_rows(camera: cam.Camera, n: int, rng: np.random.Generator) -> list:
+    """A second toy lying still on the floor beside the infant."""
+    p = np.array([rng.choice([-1, 1]) * rng.uniform(0.2, 0.3), -0.25, rng.uniform(0.05, 0.3)])
+    boxes = _detect(
+        camera, np.broadcast_to(p, (n, 3)), rng.uniform(0.02, 0.05), 1.0, 0.03, 0.05, rng
+    )
+    return [
+        (int(f), "object", tuple(float(round(x, 2)) for x in boxes[f]))
+        for f in np.flatnonzero(np.isfinite(boxes).all(axis=1))
+    ]
+
+
+def generate_video(
+    video: str, subject: Subject, config: SynthConfig, rng: np.random.Generator
+) -> tuple[VideoBoxes, tuple[Reach, ...], VideoInfo]:
+    """One video of a subject: its boxes, its reaches and its videos.csv row."""
+    n = int(rng.integers(config.reaches_per_video[0], config.reaches_per_video[1] + 1))
+    age = subject.age_months - (2.0 if subject.neurodivergent else 0.0)
+    plan = VideoPlan(
+        durations_frames=tuple(
+            sample_duration_frames(subject.neurodivergent, config.fps, rng) for _ in range(n)
+        ),
+        hands=tuple(_hand_for(subject, config, rng) for _ in range(n)),
+        profile=motor_profile(age),
+        fps=config.fps,
+        object_radius_m=rng.uniform(0.025, 0.06),
+    )
+    tl, _ = build_timeline(plan, rng)
+    width, height = config.image_sizes[rng.integers(len(config.image_sizes))]
+    weights = np.array(config.view_weights) / sum(config.view_weights)
+    camera = cam.sample_camera(str(rng.choice(cam.VIEWS, p=weights)), width, height, rng)
+    rows = render(tl, plan, camera, config, bool(rng.random() < config.distractor_p), rng)
+    reaches = tuple(
+        Reach(video, i, hand, onset, offset)
+        for i, (hand, onset, offset) in enumerate(
+            annotate(tl, config.fps, plan.object_radius_m + PALM_M)
+        )
+    )
+    info = VideoInfo(
+        video,
+        subject.subject,
+        subject.age_months,
+        subject.sex,
+        subject.neurodivergent,
+        int(width),
+        int(height),
+        config.fps,
+    )
+    return VideoBoxes.from_rows(rows), reaches, info
+
+
+def generate_dataset(config: SynthConfig) -> InfantDataset:
+    """A whole dataset: every subject gets at least one video, the rest are spread at random."""
+    rng = np.random.default_rng(config.seed)
+    subjects = sample_subjects(config, rng)
+    owners = list(range(len(subjects))) + list(
+        rng.integers(len(subjects), size=config.videos - len(subjects))
+    )
+    boxes, reaches, videos = {}, {}, {}
+    for i, owner in enumerate(sorted(owners)):
+        video = f"V{i + 1:03d}"
+        boxes[video], reaches[video], videos[video] = generate_video(
+            video, subjects[owner], config, rng
+        )
+    return InfantDataset(boxes, reaches, videos)
