@@ -1,0 +1,129 @@
+"""End-to-end steps shared by the CLI and the benchmark: fit on a subject split, then evaluate.
+
+Needs PyTorch (the "infant" extra).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, replace
+
+import numpy as np
+import torch
+
+from perception.infant.decode import DecodeConfig, contact_ious
+from perception.infant.evaluate import evaluate, roc_points
+from perception.infant.features import FeatureConfig
+from perception.infant.keyframes import KeyframeConfig, fit_iou_threshold
+from perception.infant.recogniser import Recogniser
+from perception.infant.schema import InfantDataset
+from perception.infant.sequences import VideoSequence, prepare
+from perception.infant.splits import SPLIT_NAMES, SplitConfig, split_videos
+from perception.infant.train import TrainConfig, TrainResult, train
+
+EVAL_SPLITS = (*SPLIT_NAMES, "all")
+
+
+def videos_of(dataset: InfantDataset, split: str, config: SplitConfig) -> list[str]:
+    """The videos of one set of the subject split, or every video for "all"."""
+    if split not in EVAL_SPLITS:
+        raise ValueError(f"split {split!r}: choose from {list(EVAL_SPLITS)}")
+    return dataset.video_ids if split == "all" else split_videos(dataset, config)[split]
+
+
+def _relative_reaches(seq: VideoSequence, dataset: InfantDataset) -> list[tuple[int, int, str]]:
+    first = seq.targets.first_frame
+    return [(r.onset - first, r.offset - first, r.hand) for r in dataset.reaches.get(seq.video, ())]
+
+
+def fit_keyframes(
+    sequences: list[VideoSequence], dataset: InfantDataset, base: KeyframeConfig | None = None
+) -> KeyframeConfig:
+    """The Section 2.3.1 parameters with the contact IoU threshold fit on these videos."""
+    at, before = contact_ious(
+        [(s.features.distance, s.features.iou) for s in sequences],
+        [_relative_reaches(s, dataset) for s in sequences],
+    )
+    return replace(base or KeyframeConfig(), iou_threshold=max(fit_iou_threshold(at, before), 1e-3))
+
+
+def fit(
+    dataset: InfantDataset,
+    train_config: TrainConfig,
+    features: FeatureConfig | None = None,
+    split: SplitConfig | None = None,
+    train_on: str = "train",
+) -> tuple[Recogniser, TrainResult]:
+    """Train on one set of the subject split ("train", or "all" videos) and early-stop on "val".
+
+    The model's input size follows the feature channels; the Section 2.3.1 IoU threshold is
+    fit on the training videos.
+    """
+    features, split = features or FeatureConfig(), split or SplitConfig()
+    config = replace(
+        train_config, model=replace(train_config.model, n_features=features.n_features)
+    )
+    train_seqs = prepare(dataset.subset(videos_of(dataset, train_on, split)), features)
+    val_seqs = (
+        []
+        if train_on == "all"
+        else prepare(dataset.subset(videos_of(dataset, "val", split)), features)
+    )
+    result = train(train_seqs, val_seqs, config)
+    decode = DecodeConfig(keyframes=fit_keyframes(train_seqs, dataset))
+    info = {
+        "train_config": asdict(config),
+        "train_on": train_on,
+        "epochs_run": result.epochs_run,
+        "best_epoch": result.best_epoch,
+        "train_time_s": result.train_time_s,
+        "train_videos": len(train_seqs),
+        "train_frames": int(sum(len(s.x) for s in train_seqs)),
+        "history": result.history,
+    }
+    return Recogniser(result.model, config.model, features, decode, split, info), result
+
+
+def inference_ms_per_frame(
+    recogniser: Recogniser, sequences: list[VideoSequence], repeats: int = 3
+) -> float:
+    """Best-of-`repeats` wall time of scoring every video, per frame [ms]."""
+    frames = sum(len(s.x) for s in sequences)
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        recogniser.score_all(sequences)
+        best = min(best, time.perf_counter() - start)
+    return 1000.0 * best / max(frames, 1)
+
+
+def evaluate_split(
+    recogniser: Recogniser, dataset: InfantDataset, split: str = "all", with_roc: bool = False
+) -> dict:
+    """Every metric of one set, plus parameters and inference time; ROC points on request."""
+    seqs = prepare(dataset.subset(videos_of(dataset, split, recogniser.split)), recogniser.features)
+    if not seqs:
+        raise ValueError(f"split {split!r} has no videos")
+    with torch.no_grad():
+        scores = recogniser.score_all(seqs)
+    out = {"model": recogniser.model_config.name, "split": split, "params": recogniser.params}
+    out.update(
+        evaluate(seqs, [dataset.reaches.get(s.video, ()) for s in seqs], scores, recogniser.decode)
+    )
+    out["inference_ms_per_frame"] = inference_ms_per_frame(recogniser, seqs)
+    if with_roc:
+        out["roc"] = roc_points(seqs, scores)
+    return out
+
+
+def json_safe(value):
+    """Replace NaN and infinities (not valid JSON) by None, recursively; numpy scalars to Python."""
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value

@@ -1,0 +1,185 @@
+"""Training of the recognisers: Adam, cross-entropy, windows of whole videos, early stopping.
+
+Defaults follow the seed (Adam, learning rate 1e-3, cross-entropy, 30 hidden units, full batch);
+everything is settable. Needs PyTorch (the "infant" extra).
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from perception.infant.models import ModelConfig, build_model, count_parameters, set_phase_prior
+from perception.infant.sequences import VideoSequence, Windows, make_windows
+
+WEIGHTINGS = ("none", "inverse_sqrt", "inverse")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """How to train.
+
+    Attributes:
+        model: The architecture.
+        lr: Adam learning rate.
+        batch: Windows per step; None: all of them (full batch, one step per epoch).
+        epochs: Most passes over the training windows.
+        patience: Stop after this many epochs without a better validation loss (0: never).
+        window_frames: Length of the training crops [frames]; inference runs on whole videos.
+        window_stride: Step between crops [frames].
+        class_weighting: Cross-entropy class weights from the training frames' phase counts:
+            "none", "inverse_sqrt" or "inverse" frequency.
+        hand_weight: Weight of the hand and per-hand losses (models that have them).
+        smoothing_weight: Weight of MS-TCN's truncated-MSE smoothing loss.
+        seed: Seed of initialisation and shuffling.
+    """
+
+    model: ModelConfig = field(default_factory=ModelConfig)
+    lr: float = 1e-3
+    batch: int | None = None
+    epochs: int = 300
+    patience: int = 50
+    window_frames: int = 64
+    window_stride: int = 64
+    class_weighting: str = "inverse_sqrt"
+    hand_weight: float = 0.5
+    smoothing_weight: float = 0.15
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.class_weighting not in WEIGHTINGS:
+            raise ValueError(
+                f"class_weighting {self.class_weighting!r}: choose from {list(WEIGHTINGS)}"
+            )
+        if self.lr <= 0 or self.epochs < 1 or self.patience < 0:
+            raise ValueError("need lr > 0, epochs >= 1 and patience >= 0")
+        if self.batch is not None and self.batch < 1:
+            raise ValueError(f"batch must be >= 1 windows or None (full), got {self.batch}")
+
+
+@dataclass
+class TrainResult:
+    """A trained model and how training went.
+
+    Attributes:
+        model: The model at its best validation loss (in eval mode).
+        params: Trainable parameters.
+        epochs_run: Epochs actually run.
+        best_epoch: Epoch of the kept weights.
+        train_time_s: Wall time of the training loop [s].
+        history: Per-epoch "train_loss" and "val_loss".
+    """
+
+    model: nn.Module
+    params: int
+    epochs_run: int
+    best_epoch: int
+    train_time_s: float
+    history: dict[str, list[float]]
+
+
+def class_weights(phase: np.ndarray, weighting: str) -> torch.Tensor:
+    """(4,) cross-entropy weights from phase counts, normalised to a frame-weighted mean of 1."""
+    counts = np.bincount(phase, minlength=4).astype(float) + 1.0
+    power = {"none": 0.0, "inverse_sqrt": 0.5, "inverse": 1.0}[weighting]
+    w = counts**-power
+    return torch.tensor(w / (w @ counts / counts.sum()), dtype=torch.float32)
+
+
+def _tensors(w: Windows) -> dict[str, torch.Tensor]:
+    return {
+        "x": torch.from_numpy(w.x),
+        "phase": torch.from_numpy(w.phase).long(),
+        "hand_phase": torch.from_numpy(w.hand_phase).long(),
+        "hand": torch.from_numpy(w.hand).float(),
+        "mask": torch.from_numpy(w.mask),
+    }
+
+
+def _smoothing(logits: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """MS-TCN's truncated MSE between consecutive frames' log-probabilities."""
+    logp = F.log_softmax(logits, dim=-1)
+    diff = (logp[:, 1:] - logp[:, :-1].detach()) ** 2
+    valid = mask[:, 1:] & mask[:, :-1]
+    return torch.clamp(diff, max=16.0)[valid].mean()
+
+
+def loss_terms(
+    out: dict[str, torch.Tensor],
+    batch: dict[str, torch.Tensor],
+    weights: torch.Tensor,
+    config: TrainConfig,
+) -> dict[str, torch.Tensor]:
+    """Named loss terms; their weighted sum is the training loss ("total")."""
+    m = batch["mask"]
+    phase_logits = [s[..., :4] for s in out["stages"]] if "stages" in out else [out["phase"]]
+    terms = {
+        "phase": sum(F.cross_entropy(p[m], batch["phase"][m], weight=weights) for p in phase_logits)
+    }
+    if "stages" in out:
+        terms["smoothing"] = config.smoothing_weight * sum(_smoothing(p, m) for p in phase_logits)
+    reach = m & (batch["phase"] != 3)
+    if "hand" in out and reach.any():
+        hand_logits = [s[..., 4:] for s in out["stages"]] if "stages" in out else [out["hand"]]
+        terms["hand"] = config.hand_weight * sum(
+            F.binary_cross_entropy_with_logits(h[reach], batch["hand"][reach]) for h in hand_logits
+        )
+    if "hand_phase" in out:
+        hp = out["hand_phase"][m]
+        terms["hand_phase"] = config.hand_weight * F.cross_entropy(
+            hp.reshape(-1, 4), batch["hand_phase"][m].reshape(-1), weight=weights
+        )
+    terms["total"] = sum(terms.values())
+    return terms
+
+
+def _batches(n: int, size: int | None, gen: torch.Generator) -> list[torch.Tensor]:
+    order = torch.randperm(n, generator=gen)
+    size = size or n
+    return [order[i : i + size] for i in range(0, n, size)]
+
+
+def train(
+    train_set: list[VideoSequence], val_set: list[VideoSequence], config: TrainConfig
+) -> TrainResult:
+    """Train a fresh model; keeps the weights of the epoch with the lowest validation loss."""
+    torch.manual_seed(config.seed)
+    gen = torch.Generator().manual_seed(config.seed)
+    model = build_model(config.model)
+    tr = _tensors(make_windows(train_set, config.window_frames, config.window_stride))
+    va = _tensors(make_windows(val_set or train_set, config.window_frames, config.window_frames))
+    weights = class_weights(tr["phase"][tr["mask"]].numpy(), config.class_weighting)
+    model.norm.fit(tr["x"][tr["mask"]].flatten(0, 1))
+    counts = torch.bincount(tr["phase"][tr["mask"]], minlength=4).float() + 1.0
+    set_phase_prior(model, torch.log(weights * counts / (weights * counts).sum()))
+    opt = torch.optim.Adam(model.parameters(), lr=config.lr)
+    history: dict[str, list[float]] = {"train_loss": [], "val_loss": []}
+    best, best_epoch, best_state = float("inf"), 0, copy.deepcopy(model.state_dict())
+    start = time.perf_counter()
+    for epoch in range(1, config.epochs + 1):
+        model.train()
+        for idx in _batches(len(tr["x"]), config.batch, gen):
+            batch = {k: v[idx] for k, v in tr.items()}
+            loss = loss_terms(model(batch["x"]), batch, weights, config)["total"]
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+        model.eval()
+        with torch.no_grad():
+            val = float(loss_terms(model(va["x"]), va, weights, config)["total"])
+        history["train_loss"].append(float(loss.detach()))
+        history["val_loss"].append(val)
+        if val < best:
+            best, best_epoch, best_state = val, epoch, copy.deepcopy(model.state_dict())
+        elif config.patience and epoch - best_epoch >= config.patience:
+            break
+    elapsed = time.perf_counter() - start
+    model.load_state_dict(best_state)
+    model.eval()
+    return TrainResult(model, count_parameters(model), epoch, best_epoch, elapsed, history)
