@@ -10,6 +10,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from perception.leaf.blade import fit_blade, leaf_filter
 from perception.leaf.config import DetectorConfig
@@ -94,14 +95,15 @@ def detect_leaves_traced(
     trace.lap("outliers", len(pts))
     labels = dbscan(graph, config.eps, config.min_points)
     trace.lap("dbscan", int(labels.max(initial=-1)) + 1)
-    leaves = _leaves(pts, labels, off_color, config)
+    wood = cKDTree(off_color) if len(off_color) else None
+    leaves = _leaves(pts, graph, labels, off_color, wood, config)
     trace.lap("fit", len(leaves))
     trace.detections = sort_nearest_first(leaves)
     trace.lap("sort", len(leaves))
     return trace
 
 
-def _leaves(pts, labels, off_color, config) -> list[LeafDetection]:
+def _leaves(pts, graph, labels, off_color, wood, config) -> list[LeafDetection]:
     """Fits every cluster, splits merged whorls, keeps what passes the leaf filters."""
     order = np.argsort(labels, kind="stable")
     bounds = np.searchsorted(labels[order], np.arange(int(labels.max(initial=-1)) + 2))
@@ -111,16 +113,26 @@ def _leaves(pts, labels, off_color, config) -> list[LeafDetection]:
         if len(members) < config.min_cluster_points:
             continue
         cluster = pts[members]
-        fit = fit_blade(cluster, config)
+        fit = fit_blade(cluster, config, wood=wood)
         whole = fit if fit is not None and not leaf_filter(fit, config) else None
-        if not config.split_whorls:
+        if not config.split_whorls or (whole is not None and _one_surface(whole, config)):
             parts = [Part(whole, np.arange(len(cluster)))] if whole is not None else []
         else:
-            parts = split_cluster(cluster, whole, config)
+            sub = graph.subgraph(labels == k) if config.split_radius <= config.eps else None
+            parts = split_cluster(cluster, whole, config, sub, wood)
         for part in parts:
             split = len(part.index) < len(cluster)
             out += _accept(part.fit, cluster[part.index], off_color, config, split)
     return out
+
+
+def _one_surface(fit: BladeFit, config: DetectorConfig) -> bool:
+    """True when a leaf-shaped cluster lies on one smooth surface, so it is not split.
+
+    The allowance grows with the D435i's axial noise, σ_z ∝ z², beyond 0.4 m.
+    """
+    depth = float(fit.position[2])
+    return fit.residual <= config.split_residual * max(1.0, (depth / 0.4) ** 2)
 
 
 def _discoloured_share(fit: BladeFit, off_color: np.ndarray) -> float:

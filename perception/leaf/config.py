@@ -71,12 +71,17 @@ class DetectorConfig:
         min_fill: fewest occupied cells of the blade's length × width box, a leaf fills about
             0.6 of it, a "+" of crossing leaves far less [0-1].
         split_whorls: split clusters that fail the leaf filters by normal-aware region growing.
+        split_residual: a cluster that passes the leaf filters is only split when its points
+            lie farther than this (RMS) from one quadratic surface [m]; scaled by (z / 0.4 m)²
+            beyond 0.4 m, as the sensor noise.
         split_radius: neighbour radius of the splitter's normals, searched per cluster [m].
         split_angle: largest normal change between neighbours inside one leaf [deg].
         split_variation: points whose surface variation λ0 / Σλ exceeds this many times the
             cluster's median (a crease, a contact) do not join regions [-].
         split_levels: levels of region growing; each divides `split_variation` by 1.5 [-].
         petiole_width: a run of the blade narrower than this at one end is a petiole [m].
+        petiole_length: shortest such run taken for a petiole; a pointed tip is narrow for
+            less [m].
         normal_sign: "camera" turns the normal toward the camera; "fold" picks the side the blade
             halves fold up to (the leaf's upper side), falling back to "camera" when unsure.
     """
@@ -106,11 +111,13 @@ class DetectorConfig:
     ratio: tuple[float, float] = (1.1, 5.0)
     min_fill: float = 0.42
     split_whorls: bool = True
+    split_residual: float = 0.0016
     split_radius: float = 0.009
     split_angle: float = 12.0
     split_variation: float = 3.0
     split_levels: int = 3
     petiole_width: float = 0.007
+    petiole_length: float = 0.012
     normal_sign: str = "fold"
 
     def __post_init__(self) -> None:
@@ -118,9 +125,11 @@ class DetectorConfig:
         check_choice(owner, "cut_axis", self.cut_axis, CUT_AXES)
         check_choice(owner, "outlier_method", self.outlier_method, OUTLIER_METHODS)
         check_choice(owner, "normal_sign", self.normal_sign, NORMAL_SIGNS)
-        check_positive(owner, self, ("max_distance", "outlier_radius", "eps", "outlier_std_ratio",
-                                     "max_thickness", "split_radius", "split_angle",
-                                     "split_variation", "petiole_width"), allow_zero=False)
+        check_positive(owner, self, (
+            "max_distance", "outlier_radius", "eps", "outlier_std_ratio", "max_thickness",
+            "split_residual", "split_radius", "split_angle", "split_variation", "petiole_width",
+            "petiole_length",
+        ), allow_zero=False)
         check_positive(owner, self, ("min_distance", "voxel_size", "min_saturation", "min_value",
                                      "max_discoloured_share", "min_fill"), allow_zero=True)
         if self.min_distance >= self.max_distance:

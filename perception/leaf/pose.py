@@ -29,6 +29,7 @@ class BladeFit:
     n_points: int
     score: float
     fill: float
+    residual: float = 0.0  # RMS distance of the points from the fitted surface [m]
 
 
 def principal_axes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -66,20 +67,32 @@ def midline_slope(u: np.ndarray, v: np.ndarray, n_bins: int = 20) -> float:
     use[: n_bins // 10] = use[-(n_bins // 7):] = False  # the ends are ragged
     if use.sum() < 4:
         return 0.0
-    slope, _ = np.polyfit(centers[use], middle[use], 1, w=np.sqrt(width[use]))
-    return float(slope)
+    w, x, y = np.sqrt(width[use]), centers[use], middle[use]
+    xm, ym = (w @ x) / w.sum(), (w @ y) / w.sum()
+    denom = w @ (x - xm) ** 2
+    return float(w @ ((x - xm) * (y - ym)) / denom) if denom > 0 else 0.0
 
 
-def align_midrib(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Principal axes turned in the blade plane onto the midline of the cross-sections."""
-    centroid, axes = principal_axes(points)
-    for _ in range(2):
+def align_midrib(points: np.ndarray, frame=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Principal axes turned in the blade plane onto the midline of the cross-sections.
+
+    Args:
+        points: (N, 3) blade points [m].
+        frame: their (centroid, axes, local points) from `principal_axes` if already known.
+
+    Returns:
+        centroid (3,) [m], axes (3, 3) (columns midrib, across, normal; right-handed) and the
+        points in those axes (N, 3) [m].
+    """
+    if frame is None:
+        centroid, axes = principal_axes(points)
         local = (points - centroid) @ axes
-        angle = np.arctan(midline_slope(local[:, 0], local[:, 1]))
-        c, s = np.cos(angle), np.sin(angle)
-        major = c * axes[:, 0] + s * axes[:, 1]
-        axes = np.column_stack([major, np.cross(axes[:, 2], major), axes[:, 2]])
-    return centroid, axes
+    else:
+        centroid, axes, local = frame
+    angle = np.arctan(midline_slope(local[:, 0], local[:, 1]))
+    c, s = np.cos(angle), np.sin(angle)
+    turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return centroid, axes @ turn, local @ turn
 
 
 def petiole_run(u: np.ndarray, v: np.ndarray, config: DetectorConfig) -> tuple[int, float]:
@@ -102,25 +115,36 @@ def petiole_run(u: np.ndarray, v: np.ndarray, config: DetectorConfig) -> tuple[i
         thin = np.nan_to_num(w, nan=0.0) < config.petiole_width
         run = int(np.argmin(thin)) if not thin.all() else n_bins
         blade_follows = run < n_bins - 2 and np.nanmax(w[run:run + 3]) > 2 * config.petiole_width
-        if run * step >= max(0.006, 0.06 * span) and blade_follows and run > best[2]:
+        if run * step >= config.petiole_length and blade_follows and run > best[2]:
             cut = u.min() + run * step if end < 0 else u.max() - run * step
             best = (end, float(cut), run)
     return best[0], best[1]
 
 
-def width_cue(u: np.ndarray, v: np.ndarray) -> float:
-    """Evidence that the stem is at low u (> 0) or high u (< 0) from the end widths [-]."""
-    width, _ = profile(u, v, 20)
+def width_cue(width: np.ndarray) -> float:
+    """Evidence that the stem is at low u (> 0) or high u (< 0) from the end widths [-].
+
+    Args:
+        width: (20,) cross-section widths along u, from `profile` [m].
+    """
     w = np.nan_to_num(width, nan=0.0)
     low, high = w[1:4].mean(), w[-4:-1].mean()
     return float(np.log((low + 1e-4) / (high + 1e-4)))
 
 
-def fit_surface(u: np.ndarray, v: np.ndarray, h: np.ndarray) -> np.ndarray:
-    """Least-squares h = c0 + c1 u + c2 v + c3 u² + c4 uv + c5 v²; returns the 6 coefficients."""
+def fit_surface(u: np.ndarray, v: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, float]:
+    """Least-squares h = c0 + c1 u + c2 v + c3 u² + c4 uv + c5 v².
+
+    Returns:
+        The 6 coefficients, and the RMS distance of the points from the surface [m].
+    """
     design = np.column_stack([np.ones_like(u), u, v, u * u, u * v, v * v])
-    coef, *_ = np.linalg.lstsq(design, h, rcond=None)
-    return coef
+    coef, residues, rank, _ = np.linalg.lstsq(design, h, rcond=None)
+    if rank == 6 and len(residues):
+        rms = float(np.sqrt(residues[0] / len(h)))
+    else:
+        rms = float(np.sqrt(np.mean((h - design @ coef) ** 2)))
+    return coef, rms
 
 
 def surface_point(coef: np.ndarray, u: float, v: float) -> np.ndarray:
@@ -139,6 +163,7 @@ def surface_normal(coef: np.ndarray, u: float, v: float) -> np.ndarray:
 
 def fill_ratio(u: np.ndarray, v: np.ndarray, cells: tuple[int, int] = (12, 8)) -> float:
     """Share of the length × width box's cells that hold points [0-1]."""
+    n_cells = cells[0] * cells[1]
     iu = np.minimum(((u - u.min()) / max(np.ptp(u), 1e-9) * cells[0]).astype(int), cells[0] - 1)
     iv = np.minimum(((v - v.min()) / max(np.ptp(v), 1e-9) * cells[1]).astype(int), cells[1] - 1)
-    return len(np.unique(iu * cells[1] + iv)) / float(cells[0] * cells[1])
+    return float(np.count_nonzero(np.bincount(iu * cells[1] + iv, minlength=n_cells))) / n_cells

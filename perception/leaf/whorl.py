@@ -11,12 +11,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from perception.leaf.blade import fit_blade, leaf_filter
 from perception.leaf.config import DetectorConfig
 from perception.leaf.pose import BladeFit
 from perception.leaf.segment import SurfaceGraph
-from perception.leaf.stages import radius_graph
+from perception.leaf.stages import NeighbourGraph, radius_graph
 
 _DISTINCT_MIDRIB = 25.0  # [deg] blades of one whorl radiate; halves of one blade are parallel
 _DISTINCT_NORMAL = 20.0  # [deg]
@@ -55,9 +56,10 @@ def distinct(a: BladeFit, b: BladeFit) -> bool:
 class _Splitter:
     """One cluster's graph, normals and hub, shared by every level of the split."""
 
-    def __init__(self, cluster: np.ndarray, config: DetectorConfig):
-        self.cluster, self.config = cluster, config
-        self.graph = radius_graph(cluster, config.split_radius)
+    def __init__(self, cluster: np.ndarray, config: DetectorConfig,
+                 graph: NeighbourGraph | None, wood: cKDTree | None):
+        self.cluster, self.config, self.wood = cluster, config, wood
+        self.graph = graph if graph is not None else radius_graph(cluster, config.split_radius)
         self.surface = SurfaceGraph(cluster, self.graph, config.split_angle)
         self.hub = cluster.mean(axis=0)
 
@@ -65,7 +67,7 @@ class _Splitter:
         """The blade of cluster points `index` if it passes the leaf filters, else None."""
         if len(index) < self.config.min_cluster_points:
             return None
-        fit = fit_blade(self.cluster[index], self.config, hub=self.hub)
+        fit = fit_blade(self.cluster[index], self.config, hub=self.hub, wood=self.wood)
         return fit if fit is not None and not leaf_filter(fit, self.config) else None
 
     def regions(self, index: np.ndarray, level: int) -> list[np.ndarray]:
@@ -138,14 +140,17 @@ class _Splitter:
         return [(int(i), int(j)) for i, j in uniq[np.argsort(-counts)]]
 
 
-def split_cluster(cluster: np.ndarray, whole: BladeFit | None,
-                  config: DetectorConfig) -> list[Part]:
+def split_cluster(cluster: np.ndarray, whole: BladeFit | None, config: DetectorConfig,
+                  graph: NeighbourGraph | None = None, wood: cKDTree | None = None) -> list[Part]:
     """Splits a DBSCAN cluster into single leaves.
 
     Args:
         cluster: (N, 3) the cluster's points [m].
         whole: the cluster's own blade if it passed the leaf filters, else None.
         config: the splitter's and the leaf filters' parameters.
+        graph: the cluster's radius graph when it is to be reused (radius >= eps); None
+            searches the cluster again at `config.split_radius`.
+        wood: KD-tree of the bark-coloured points, for telling stem from tip.
 
     Returns:
         The leaves found; [] when none, the whole cluster when it is one leaf.
@@ -153,4 +158,4 @@ def split_cluster(cluster: np.ndarray, whole: BladeFit | None,
     everything = np.arange(len(cluster))
     if len(cluster) < 2 * config.min_cluster_points:
         return [Part(whole, everything)] if whole is not None else []
-    return _Splitter(cluster, config).leaves(everything, whole, 0)
+    return _Splitter(cluster, config, graph, wood).leaves(everything, whole, 0)
