@@ -4,19 +4,25 @@ Search order for one roll of the opening about the approach axis (the nearer rol
 the IK from q_start to the offset pose, then IK from the reachability map's nearest samples to the
 offset pose, then IK to the final pose from its nearest samples followed by the line traced
 backwards. Each gives an approach line; the first whose transit and timed path pass the checks
-wins. The transit is the joint-space line when it is collision-free, else a collision-avoiding
-joint move.
+wins. The transit is the joint-space line when it keeps the clearance, else two joint lines
+through a folded via pose (the arm as at home, turned to the start's or the goal's joint_1), and
+only when every candidate is blocked that way a collision-avoiding joint move (mink posture task
+with the collision limit, broad phase on).
 
 How each failure is measured:
 - UNREACHABLE: the offset or final pose lies outside the reachability map, or the IK settles
   short of the target with no limit active.
 - JOINT_LIMIT: a joint leaves its range after an integration step, the IK stalls with a joint at
   its limit margin, or the timed trajectory enters a joint's limit margin.
-- COLLISION: the start is in contact, the IK stalls with a geom pair at the collision margin, or a
-  configuration of the timed trajectory penetrates (MuJoCo contact between robot and obstacle, or
-  robot and itself).
+- COLLISION: the start penetrates; the offset configuration comes within collision_min_distance
+  (5 mm) of an obstacle or the robot itself; the collision-avoiding move stalls with a geom pair
+  at that margin; or the timed trajectory fails MuJoCo's contact check (sampled so no joint moves
+  more than check_step between checks): the approach and joint-line transits must keep the 5 mm
+  clearance (contacts of a copy with geom margins), a bent transit must not penetrate.
 - APPROACH_DEVIATES: during the straight approach the opening leaves the line (2 mm, 2 deg) or
-  misses the final pose (2 mm, 1 deg) with no collision or joint limit holding it back.
+  misses the final pose (2 mm, 1 deg) with no joint limit holding it back, at an IK target or on
+  the timed path (opening pose checked every 2 mm).
+The reason returned is that of the try that got furthest (offset IK, line, transit, timed path).
 """
 
 from __future__ import annotations
@@ -120,7 +126,7 @@ class ApproachPlanner:
                 failures.append(_failed(line, ("offset pose: ", "approach: ")[stage - 1],
                                         targets, stage))
                 continue
-            transit = self._direct_transit(q_start, line.path[0])
+            transit = self._direct_transit(q_start, line.path[0], T_offset)
             if transit is None:  # joint lines blocked: a collision-avoiding move, later
                 blocked.append(line)
                 continue
@@ -167,30 +173,44 @@ class ApproachPlanner:
                 # it with the offset-pose failures, not as a deviation of a reachable approach.
                 yield (2 if back.converged else 1), back
 
-    def _direct_transit(self, q_start: np.ndarray, q_offset: np.ndarray) -> IkResult | None:
+    def _direct_transit(self, q_start: np.ndarray, q_offset: np.ndarray,
+                        T_offset: np.ndarray) -> IkResult | None:
         """The joint-space line to q_offset, or two lines through a via pose, if one is clear.
 
         Returns None when all are blocked, and a COLLISION result when q_offset itself is not
-        clear. Via poses: the start's arm folded as at home, turned to the start's and to the
-        goal's joint_1 (the arm retracts, swings at the base, then extends).
+        clear. Via poses: the arm folded as at home, at the start's or the goal's joint_1.
         """
         checker = self.checker
         if not checker.collision_free(q_offset, clearance=True):
             return IkResult([q_offset], PlanFailure.COLLISION, checker.last_contact)
         if checker.segment_free(q_start, q_offset):
             return IkResult([q_start, q_offset], segments=True)
-        for q_via in self._vias(q_start, q_offset):
-            if checker.segment_free(q_start, q_via) and checker.segment_free(q_via, q_offset):
-                return IkResult([q_start, q_via, q_offset], segments=True)
+        for vias in self._vias(q_start, q_offset, T_offset):
+            path = [q_start, *vias, q_offset]
+            if all(checker.segment_free(a, b) for a, b in zip(path[:-1], path[1:], strict=True)):
+                return IkResult(path, segments=True)
         return None
 
-    def _vias(self, q_start: np.ndarray, q_offset: np.ndarray) -> list[np.ndarray]:
-        vias = []
+    def _vias(self, q_start: np.ndarray, q_offset: np.ndarray,
+              T_offset: np.ndarray) -> Iterator[list[np.ndarray]]:
+        """Via sequences to try, cheapest first.
+
+        The arm folded as at home at the start's or the goal's joint_1 (retract, swing, extend),
+        then the same ending with a straight retreat of the opening along the leaf's axis from
+        the offset pose (the corridor the leaf's tip points out of the canopy along).
+        """
+        folded = []
         for joint_1 in (q_start[0], q_offset[0]):
             q_via = _unwrap_near(self.spec.q_home, q_start, self._continuous)
             q_via[0] = joint_1
-            vias.append(q_via)
-        return vias
+            folded.append(q_via)
+        yield from ([folded[0]], [folded[1]])
+        T_retreat = T_offset.copy()
+        T_retreat[:3, 3] -= self.config.retreat * T_offset[:3, 2]
+        retreat = self.ik.reach(q_offset, T_retreat, self.config.seed_iterations)
+        if retreat.converged:
+            q_retreat = retreat.path[-1]
+            yield from ([q_retreat], [folded[0], q_retreat], [folded[1], q_retreat])
 
     def _avoiding_transit(self, q_start: np.ndarray, q_offset: np.ndarray) -> IkResult:
         """A joint move bent by the collision limits (decimated to smooth waypoints)."""

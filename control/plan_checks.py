@@ -15,6 +15,7 @@ from control.interfaces import JointTrajectory
 from control.leaf_target import line_deviation
 from control.plan_config import PlanConfig, PlanFailure
 from control.robot_spec import RobotSpec
+from control.trajectory import limit_ratio
 
 _LINE_STEP = 0.002  # distance along the approach between deviation checks [m]
 
@@ -86,6 +87,10 @@ class PathChecker:
             return PlanFailure.JOINT_LIMIT, f"timed path brings {joint} within its limit margin", (
                 np.inf, np.inf)
         first = approach_start if transit_checked else 0
+        ratio = limit_ratio(trajectory, self.spec.v_max, self.spec.a_max)
+        if ratio > 1.0:
+            return PlanFailure.JOINT_LIMIT, f"timed path exceeds a joint speed or acceleration " \
+                f"limit by {100 * (ratio - 1):.2f} %", (np.inf, np.inf)
         for index in first + self._checkpoints(positions[first:]):
             if not self.collision_free(positions[index], clearance=index >= approach_start):
                 return PlanFailure.COLLISION, f"timed path at sample {index}: " + (

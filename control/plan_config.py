@@ -36,6 +36,8 @@ class PlanConfig:
         max_transit_iterations: IK iterations allowed to reach the offset pose.
         seed_count: reachability-map samples tried as IK seeds when the IK from q_start fails.
         seed_iterations: IK iterations allowed from each seed.
+        retreat: how far the opening backs out along the leaf axis from the offset pose for a
+            transit via pose, when the direct joint lines are blocked.
         waypoint_iterations: IK iterations per approach target.
         final_iterations: extra IK iterations at the final pose.
         stall_iterations: iterations without 1 % progress after which the IK gives up.
@@ -61,12 +63,13 @@ class PlanConfig:
     converge_orientation: float = math.radians(0.1)
     approach_step: float = 0.015
     approach_speed: float = 0.06
-    max_step: float = 0.05
+    max_step: float = 0.03
     reach_step: float = 0.2
     ik_dt: float = 0.1
     max_transit_iterations: int = 300
     seed_count: int = 3
     seed_iterations: int = 60
+    retreat: float = 0.15
     waypoint_iterations: int = 12
     final_iterations: int = 20
     stall_iterations: int = 15
@@ -78,7 +81,7 @@ class PlanConfig:
     collision_detection_distance: float = 0.1
     collision_gain: float = 0.85
     control_dt: float = 0.01
-    transit_spacing: float = 0.15
+    transit_spacing: float = 0.06
     check_step: float = 0.01
     try_both_flips: bool = True
 

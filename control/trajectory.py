@@ -16,6 +16,9 @@ from control.interfaces import JointTrajectory
 
 _MIN_GRID, _MAX_GRID = 40, 400
 _X_FLOOR = 1e-8  # keeps interior speeds positive so every cell has a finite duration
+# The profile is planned at 98 % of the limits: sampling a bang-bang profile at the control rate
+# otherwise shows finite-difference accelerations a fraction of a percent over the limit.
+_SAFETY = 0.98
 
 
 def _bound_terms(dq: np.ndarray, ddq: np.ndarray, a_max: np.ndarray):
@@ -134,8 +137,8 @@ def time_parameterize(path: np.ndarray, v_max: np.ndarray, a_max: np.ndarray, dt
     spline = PchipInterpolator(s, path, axis=0)
     n = int(np.clip(np.ceil((s[-1] - s[0]) / grid_step), _MIN_GRID, _MAX_GRID)) + 1
     s_grid = np.linspace(s[0], s[-1], n)
-    x = speed_profile(s_grid[1] - s_grid[0], spline(s_grid, 1), spline(s_grid, 2), v_max, a_max,
-                      s_dot_max)
+    x = speed_profile(s_grid[1] - s_grid[0], spline(s_grid, 1), spline(s_grid, 2),
+                      _SAFETY * v_max, _SAFETY * a_max, s_dot_max)
     stretch = 1.0
     for _ in range(6):
         trajectory = _sample(spline, s_grid, x, stretch, dt)

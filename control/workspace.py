@@ -6,8 +6,10 @@ through a vectorised forward kinematics of the planning model's chain, and each 
 (5 cm) of its opening position and the nearest of 100 directions (Fibonacci sphere) of its
 opening z axis. A pose is a candidate when any of the 27 voxels around it holds a direction within
 30 deg of the pose's. Roll about the axis and collisions are ignored (the planner decides those),
-so the map errs toward accepting. It is built in memory in a few tenths of a second, once per arm
-and end-effector geometry.
+so the map errs toward accepting. One sample per occupied cell is kept as an IK seed. Building
+takes about a second; the map is kept in memory per arm and end-effector geometry and cached on
+disk under `$XDG_CACHE_HOME/leaftwin` (or `~/.cache/leaftwin`), keyed by that geometry, so later
+processes load it in milliseconds.
 """
 
 from __future__ import annotations
