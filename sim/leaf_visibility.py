@@ -4,14 +4,17 @@ Each blade carries area-weighted samples of its surface (triangle centroids of i
 are projected through the pinhole intrinsics; a sample counts as visible when the segmentation
 pixel it lands on belongs to the same leaf. Each sample is weighted by the image area its
 surface element covers, so the fraction is visible pixels over the pixels the blade would cover
-unoccluded. Out-of-image and behind-camera parts count as not visible. Camera frame as OpenCV:
-x right, y down, z forward.
+unoccluded. Out-of-image and behind-camera parts count as not visible. Given the rendered depth
+too, parts hidden behind the leaf's own folded blade are left out of both counts. Camera frame
+as OpenCV: x right, y down, z forward.
 """
 
 from __future__ import annotations
 
 import mujoco
 import numpy as np
+
+SELF_OCCLUSION_TOLERANCE = 0.004  # [m] depth margin: a few mm covers the blade's own curvature
 
 
 def mujoco_intrinsics(model: mujoco.MjModel, camera: int | str, width: int, height: int):
@@ -66,8 +69,13 @@ def project_samples(points_world, normals_world, areas, K, T_world_cam):
     return u, v, z, w
 
 
-def visible_weights(u, v, z, w, leaf_ids, segmentation, leaf_of_geom):
+def visible_weights(u, v, z, w, leaf_ids, segmentation, leaf_of_geom, depth=None,
+                    tolerance=SELF_OCCLUSION_TOLERANCE):
     """Split sample weights into visible and total, per leaf.
+
+    With a depth image, samples that land on their own leaf's pixels but lie more than
+    `tolerance` behind the rendered surface are hidden by their own blade (a folded leaf seen
+    edge-on); they are dropped from both sums, so both count only the blade's front surface.
 
     Args:
         u: (L, K) pixel column coordinates [px], from project_samples.
@@ -77,6 +85,8 @@ def visible_weights(u, v, z, w, leaf_ids, segmentation, leaf_of_geom):
         leaf_ids: (L,) leaf index of each row.
         segmentation: (H, W) geom ids, -1 where no geom.
         leaf_of_geom: (ngeom,) leaf index of each geom, -1 for others.
+        depth: (H, W) noise-free z-depth of the same view [m], or None.
+        tolerance: Depth margin for the self-occlusion test [m].
 
     Returns:
         visible: (L,) visible image area [px^2]; total: (L,) unoccluded image area [px^2].
@@ -87,4 +97,8 @@ def visible_weights(u, v, z, w, leaf_ids, segmentation, leaf_of_geom):
     geom = np.where(inside, segmentation[np.clip(row, 0, H - 1), np.clip(col, 0, W - 1)], -1)
     owner = np.where(geom >= 0, leaf_of_geom[np.clip(geom, 0, None)], -1)
     seen = inside & (owner == np.asarray(leaf_ids)[:, None])
+    if depth is not None:
+        behind = z > depth[np.clip(row, 0, H - 1), np.clip(col, 0, W - 1)] + tolerance
+        w = np.where(seen & behind, 0.0, w)
+        seen &= ~behind
     return np.sum(w * seen, axis=1), np.sum(w, axis=1)

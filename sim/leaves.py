@@ -126,7 +126,7 @@ class LeafRegistry(PoolMixin):
                 for i, leaf in enumerate(self.tree.leaves)]
 
     def visible_fraction(self, segmentation: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray,
-                         data: mujoco.MjData, leaves=None) -> np.ndarray:
+                         data: mujoco.MjData, leaves=None, depth=None) -> np.ndarray:
         """Visible fraction of leaf blades in a rendered view (see `sim.leaf_visibility`).
 
         Args:
@@ -136,30 +136,36 @@ class LeafRegistry(PoolMixin):
             T_world_cam: (4, 4) camera pose, OpenCV convention (z forward, y down).
             data: The MjData the view was rendered from.
             leaves: Leaf indices to evaluate; all leaves when None.
+            depth: (H, W) noise-free z-depth of the view [m]; when given, parts of a blade
+                hidden by its own fold are left out of both counts.
 
         Returns:
             (L,) visible pixels / pixels covered if unoccluded, in [0, 1]; 0 when the blade
-            faces away edge-on or lies behind the camera.
+            lies behind the camera.
         """
-        idx = np.arange(self.n_leaves) if leaves is None else np.asarray(leaves, dtype=int)
-        centers, R, _, _ = self.poses(data)
-        f = self.frames
-        pts = centers[idx, None, :] + np.einsum("nij,nkj->nki", R[idx], f.sample_points)
-        nrm = np.einsum("nij,nkj->nki", R[idx], f.sample_normals)
-        u, v, z, w = vis.project_samples(pts, nrm, f.sample_areas, K, T_world_cam)
-        seen, total = vis.visible_weights(u, v, z, w, idx, segmentation, self.leaf_of_geom)
+        idx = self._indices(leaves)
+        u, v, z, w = self._project(data, K, T_world_cam, idx)
+        seen, total = vis.visible_weights(u, v, z, w, idx, segmentation, self.leaf_of_geom,
+                                          depth)
         return np.where(total > 0, seen / np.maximum(total, 1e-12), 0.0)
 
     def unoccluded_pixels(self, data: mujoco.MjData, K: np.ndarray, T_world_cam: np.ndarray,
                           leaves=None) -> np.ndarray:
         """Image area each blade would cover with nothing in front of it [px^2].
 
-        Counts the whole blade in front of the camera, inside the image or not.
+        Counts the whole blade in front of the camera, inside the image or not; where a folded
+        blade seen edge-on overlaps itself, the overlap counts twice.
         """
-        idx = np.arange(self.n_leaves) if leaves is None else np.asarray(leaves, dtype=int)
+        _, _, z, w = self._project(data, K, T_world_cam, self._indices(leaves))
+        return np.sum(w * (z > 0), axis=1)
+
+    def _indices(self, leaves) -> np.ndarray:
+        return np.arange(self.n_leaves) if leaves is None else np.asarray(leaves, dtype=int)
+
+    def _project(self, data, K, T_world_cam, idx):
+        """Pixel coordinates, depths and image-area weights of the blade samples of `idx`."""
         centers, R, _, _ = self.poses(data)
         f = self.frames
-        pts = centers[idx, None, :] + np.einsum("nij,nkj->nki", R[idx], f.sample_points)
-        nrm = np.einsum("nij,nkj->nki", R[idx], f.sample_normals)
-        _, _, z, w = vis.project_samples(pts, nrm, f.sample_areas, K, T_world_cam)
-        return np.sum(w * (z > 0), axis=1)
+        pts = centers[idx, None, :] + np.einsum("nij,nkj->nki", R[idx], f.sample_points[idx])
+        nrm = np.einsum("nij,nkj->nki", R[idx], f.sample_normals[idx])
+        return vis.project_samples(pts, nrm, f.sample_areas[idx], K, T_world_cam)

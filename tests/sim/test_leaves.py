@@ -256,14 +256,17 @@ def lone_leaf():
     return model, data, LeafRegistry(model, tree, np.eye(4)), leaf
 
 
-def _view(model, data, reg):
+def _view(model, data, reg, with_depth=False):
     with mujoco.Renderer(model, 480, 640) as renderer:
         renderer.enable_segmentation_rendering()
         renderer.update_scene(data, "cam")
         seg = vis.geom_segmentation(renderer.render())
+        renderer.disable_segmentation_rendering()
+        renderer.enable_depth_rendering()
+        depth = renderer.render()
     K = vis.mujoco_intrinsics(model, "cam", 640, 480)
     T = vis.mujoco_camera_pose_cv(data, "cam")
-    return seg, K, T
+    return (seg, K, T, depth) if with_depth else (seg, K, T)
 
 
 def test_visible_fraction_is_one_facing_the_camera_and_halves_when_occluded(lone_leaf):
@@ -315,3 +318,30 @@ def test_severed_leaves_fall_stably_and_carry_their_mass(tree, dynamic):
     assert peak < 200.0
     heights = [reg.ground_truth(data)[i].center[2] for i in picks]
     assert np.all((np.array(heights) > -0.005) & (np.array(heights) < 0.05))
+
+
+def test_visible_fraction_of_a_canopy_view_matches_the_rendered_pixels(sim, tree):
+    model, data, reg = sim
+    T = T_world_tree()
+    target = T[:3, :3] @ REACH_CENTER + T[:3, 3]
+    model.cam_pos[0] = target + T[:3, :3] @ [0.5, 0.0, 0.0]
+    look = (target - model.cam_pos[0]) / np.linalg.norm(target - model.cam_pos[0])
+    x = np.cross(look, [0, 0, 1]) / np.linalg.norm(np.cross(look, [0, 0, 1]))
+    mujoco.mju_mat2Quat(model.cam_quat[0], np.column_stack([x, np.cross(-look, x), -look]).ravel())
+    mujoco.mj_forward(model, data)
+    seg, K, T_cam, depth = _view(model, data, reg, with_depth=True)
+    fraction = reg.visible_fraction(seg, K, T_cam, data)
+    some = np.flatnonzero(fraction > 0)[::3]
+    np.testing.assert_array_equal(reg.visible_fraction(seg, K, T_cam, data, some), fraction[some])
+    assert np.all((fraction >= 0) & (fraction <= 1))
+    full = np.flatnonzero(fraction > 0.97)
+    pixels = np.array([np.sum(seg == g) for g in reg.frames.geoms[full, 0]])
+    truth = [reg.ground_truth(data)[i] for i in full]
+    rays = np.array([t.center - T_cam[:3, 3] for t in truth])
+    cos = np.abs(np.einsum("ni,ni->n", np.array([t.R[:, 2] for t in truth]), rays))
+    flat = cos / np.linalg.norm(rays, axis=1) > 0.3  # edge-on folded blades overlap themselves
+    assert flat.sum() >= 3
+    np.testing.assert_allclose(pixels[flat], reg.unoccluded_pixels(data, K, T_cam, full)[flat],
+                               rtol=0.1)
+    with_depth = reg.visible_fraction(seg, K, T_cam, data, depth=depth)
+    assert np.mean(np.abs(with_depth - fraction)) < 0.05
