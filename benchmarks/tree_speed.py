@@ -1,0 +1,203 @@
+"""Cost of the procedural tree: build time, physics speed with a box sweeping the canopy, depth fps.
+
+Run: python -m benchmarks.tree_speed [--json PATH] [--seconds S] [--seed N] [--no-render]
+
+Physics runs on one core (MuJoCo steps single-threaded) in a minimal scene: a floor, the tree and
+a mocap box the size of an end-effector touring the leaves within reach at 0.2 m/s. Three leaf
+designs are compared: the chosen one (leaves within reach hinged, the rest static), every leaf
+hinged, and every leaf static. Real-time factors are given over the whole run (wall clock) and
+for the fastest 100-step chunk, which is robust to other processes on a shared machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sim import collision  # importing sim first sets MUJOCO_GL for headless rendering
+from sim.tree import TreeConfig, TreeSpec, grow_tree
+from sim.tree_mjcf import add_tree
+
+REACH_RADIUS = 0.45  # [m] leaves this close to the sweep centre are hinged (the arm's reach)
+TIMESTEP = 0.002  # [s]
+CHUNK = 100  # steps per timing chunk
+SWEEP_SPEED = 0.2  # [m/s] within the arm's Cartesian speeds in practice (0.04-0.2 m/s)
+
+
+def _mujoco():
+    import mujoco
+
+    return mujoco
+
+
+def reach_centre(tree: TreeSpec) -> np.ndarray:
+    """Point on the canopy's +x edge at the arm's working height, tree frame [m]."""
+    c = tree.config
+    z = float(np.clip(0.5 * (c.canopy_bottom + c.height), 0.6, 1.1))
+    band = np.abs(tree.centers[:, 2] - z) < 0.15
+    return np.array([float(tree.centers[band, 0].max()), 0.0, z])
+
+
+def scene(tree: TreeSpec, dynamic: np.ndarray):
+    """PyMJCF root: floor, tree at the origin, a mocap box with the robot's collision masks."""
+    from dm_control import mjcf
+
+    root = mjcf.RootElement(model="tree_speed")
+    root.option.timestep = TIMESTEP
+    root.option.integrator = "implicitfast"
+    root.worldbody.add("geom", name="floor", type="plane", size=[10, 10, 0.1],
+                       contype=collision.GROUND_CONTYPE, conaffinity=collision.GROUND_CONAFFINITY)
+    box = root.worldbody.add("body", name="sweeper", mocap=True, pos=[5, 0, 1])
+    box.add("geom", name="sweeper", type="box", size=[0.04, 0.04, 0.06],
+            contype=collision.ROBOT_CONTYPE, conaffinity=collision.ROBOT_CONAFFINITY)
+    root.worldbody.add("camera", name="view", pos=[5, 0, 1], xyaxes=[0, 1, 0, 0, 0, 1])
+    add_tree(root, tree, np.zeros(3), 0.0, dynamic)
+    return root
+
+
+def build_times(config: TreeConfig, seed: int, repeats: int = 3) -> dict[str, float]:
+    """Fastest of `repeats` builds: grow, add to MJCF, write XML, compile [s]."""
+    mujoco = _mujoco()
+    best: dict[str, float] = {}
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        tree = grow_tree(config, np.random.default_rng(seed))
+        t1 = time.perf_counter()
+        root = scene(tree, tree.leaves_within(reach_centre(tree), REACH_RADIUS))
+        t2 = time.perf_counter()
+        xml, assets = root.to_xml_string(), root.get_assets()
+        t3 = time.perf_counter()
+        mujoco.MjModel.from_xml_string(xml, assets)
+        t4 = time.perf_counter()
+        run = {"grow_s": t1 - t0, "mjcf_s": t2 - t1, "xml_s": t3 - t2, "compile_s": t4 - t3,
+               "total_s": t4 - t0}
+        best = run if not best or run["total_s"] < best["total_s"] else best
+    return {"n_leaves": len(tree.leaves), "n_branches": len(tree.branches), **best}
+
+
+def sweep_path(tree: TreeSpec, dynamic: np.ndarray) -> np.ndarray:
+    """Waypoints [m]: from outside the canopy through the hinged leaves, nearest first, and out.
+
+    Every design sweeps the same path (through the leaves near the reach centre), so their
+    speeds compare like for like.
+    """
+    start = reach_centre(tree) + [0.3, 0.0, 0.0]
+    todo = list(np.flatnonzero(tree.leaves_within(reach_centre(tree), REACH_RADIUS)))
+    path = [start]
+    while todo:
+        j = int(np.argmin([np.linalg.norm(tree.centers[i] - path[-1]) for i in todo]))
+        path.append(tree.centers[todo.pop(j)])
+    return np.array([*path, start])
+
+
+def sweep(data, path: np.ndarray, t: float) -> None:
+    """Put the box on the looped path at time t [s], moving at SWEEP_SPEED."""
+    legs = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    s = (SWEEP_SPEED * t) % legs.sum()
+    k = int(np.searchsorted(np.cumsum(legs), s, side="right"))
+    k = min(k, len(legs) - 1)
+    u = (s - np.concatenate([[0.0], np.cumsum(legs)])[k]) / max(legs[k], 1e-9)
+    data.mocap_pos[0] = path[k] + u * (path[k + 1] - path[k])
+
+
+def physics_speed(tree: TreeSpec, dynamic: np.ndarray, seconds: float) -> dict[str, float]:
+    """Real-time factor of the sweep, and how often the box touches a leaf."""
+    mujoco = _mujoco()
+    root = scene(tree, dynamic)
+    model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
+    data = mujoco.MjData(model)
+    path = sweep_path(tree, dynamic)
+    leafy = np.array([(model.geom(g).name or "").startswith("leaf_")
+                      for g in range(model.ngeom)])
+    steps, touching, best = int(seconds / TIMESTEP), 0, np.inf
+    start = time.perf_counter()
+    for k0 in range(0, steps, CHUNK):
+        t_chunk = time.perf_counter()
+        for _ in range(min(CHUNK, steps - k0)):
+            sweep(data, path, data.time)
+            mujoco.mj_step(model, data)
+            touching += bool(np.any(leafy[data.contact.geom[:data.ncon]]))
+        best = min(best, (time.perf_counter() - t_chunk) / min(CHUNK, steps - k0))
+    wall = time.perf_counter() - start
+    return {"dynamic_leaves": int(dynamic.sum()), "realtime_factor": seconds / wall,
+            "realtime_factor_best_chunk": TIMESTEP / best, "us_per_step_best": best * 1e6,
+            "share_of_steps_touching_leaves": touching / steps,
+            "warnings": int(sum(w.number for w in data.warning))}
+
+
+def depth_fps(tree: TreeSpec, frames: int = 20) -> dict[str, float]:
+    """848 x 480 depth renders per second of the tree from 0.8 m off the canopy edge."""
+    mujoco = _mujoco()
+    root = scene(tree, tree.leaves_within(reach_centre(tree), REACH_RADIUS))
+    root.visual.get_children("global").offwidth = 848
+    root.visual.map.znear = 0.01
+    model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
+    data = mujoco.MjData(model)
+    model.cam_pos[0] = reach_centre(tree) + [0.8, 0.0, 0.0]
+    mujoco.mj_forward(model, data)
+    with mujoco.Renderer(model, 480, 848) as renderer:
+        renderer.enable_depth_rendering()
+        renderer.update_scene(data, "view")
+        renderer.render()
+        start = time.perf_counter()
+        for _ in range(frames):
+            renderer.update_scene(data, "view")
+            renderer.render()
+    return {"depth_fps_848x480": frames / (time.perf_counter() - start)}
+
+
+def run(seconds: float, seed: int, render: bool) -> dict:
+    """All measurements for the indoor and field presets."""
+    out: dict = {"seconds_simulated": seconds, "timestep_s": TIMESTEP, "seed": seed}
+    for name, config in (("indoor", TreeConfig.indoor()), ("field", TreeConfig.field())):
+        tree = grow_tree(config, np.random.default_rng(seed))
+        near = tree.leaves_within(reach_centre(tree), REACH_RADIUS)
+        out[name] = {"build": build_times(config, seed), "physics": {
+            "near_hinged_rest_static": physics_speed(tree, near, seconds),
+            "all_hinged": physics_speed(tree, np.ones_like(near), seconds),
+            "all_static": physics_speed(tree, np.zeros_like(near), seconds)}}
+        if render:
+            out[name]["render"] = depth_fps(tree)
+    return out
+
+
+def report(result: dict) -> str:
+    """Plain-text table of the result."""
+    lines = []
+    for name in ("indoor", "field"):
+        b = result[name]["build"]
+        lines.append(f"{name}: {b['n_leaves']} leaves, {b['n_branches']} branches; build "
+                     f"{b['total_s']:.2f} s (grow {b['grow_s']:.2f}, mjcf {b['mjcf_s']:.2f}, "
+                     f"xml {b['xml_s']:.2f}, compile {b['compile_s']:.2f})")
+        for design, p in result[name]["physics"].items():
+            lines.append(f"  {design:24s} {p['dynamic_leaves']:4d} hinged: "
+                         f"{p['realtime_factor']:5.1f}x real time "
+                         f"(best chunk {p['realtime_factor_best_chunk']:5.1f}x, "
+                         f"{p['us_per_step_best']:.0f} us/step), box touching leaves "
+                         f"{100 * p['share_of_steps_touching_leaves']:.0f}% of steps")
+        if "render" in result[name]:
+            lines.append(f"  depth 848x480: {result[name]['render']['depth_fps_848x480']:.0f} fps")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", type=Path, help="write the results here")
+    parser.add_argument("--seconds", type=float, default=2.0, help="simulated seconds per run")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--no-render", action="store_true", help="skip the depth fps")
+    args = parser.parse_args(argv)
+    result = run(args.seconds, args.seed, not args.no_render)
+    print(report(result))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result, indent=2))
+    return result
+
+
+if __name__ == "__main__":
+    main()
