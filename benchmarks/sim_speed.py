@@ -37,23 +37,32 @@ def canopy_sweep_targets(scene, t: np.ndarray) -> np.ndarray:
     return q0 + amplitude * np.sin(phase + np.arange(6))
 
 
-def physics_speed(scene, seconds: float) -> dict[str, float]:
-    """Steps the scene with the arm sweeping through the leaves; returns speed and contacts."""
+def physics_speed(scene, seconds: float, chunk: int = 100) -> dict[str, float]:
+    """Steps the scene with the arm sweeping through the leaves; returns speed and contacts.
+
+    Besides the whole run's real-time factor, the fastest `chunk`-step stretch is reported: on a
+    shared machine it is the figure least disturbed by other processes.
+    """
     import mujoco
 
     model, data = scene.model, scene.data
     n = int(seconds / model.opt.timestep)
     targets = canopy_sweep_targets(scene, np.arange(n) * model.opt.timestep)
     leaf_geoms = scene.leaves.leaf_of_geom >= 0
-    touching, start = 0, time.perf_counter()
+    touching, chunk_times = 0, []
+    start = chunk_start = time.perf_counter()
     for k in range(n):
         data.ctrl[scene.arm_ctrl_index] = targets[k]
         mujoco.mj_step(model, data)
-        contacts = data.contact.geom[: data.ncon]
-        touching += int(np.any(leaf_geoms[contacts]))
+        touching += int(np.any(leaf_geoms[data.contact.geom[: data.ncon]]))
+        if (k + 1) % chunk == 0:
+            now = time.perf_counter()
+            chunk_times.append(now - chunk_start)
+            chunk_start = now
     wall = time.perf_counter() - start
-    return {"realtime_factor": seconds / wall, "steps_per_s": n / wall,
-            "share_of_steps_touching_leaves": touching / n}
+    best = chunk * model.opt.timestep / min(chunk_times) if chunk_times else float("nan")
+    return {"realtime_factor": seconds / wall, "realtime_factor_best_chunk": best,
+            "steps_per_s": n / wall, "share_of_steps_touching_leaves": touching / n}
 
 
 def depth_fps(scene, frames: int) -> dict[str, float]:
@@ -89,11 +98,12 @@ def run(seed: int = 0, repeats: int = 3, seconds: float = 4.0, frames: int = 30)
 def print_report(report: dict) -> None:
     """Prints the figures as a table beside the goals."""
     print(f"{'setting':8} {'leaves':>6} {'dyn':>4} {'build [s]':>9} {'x realtime':>10} "
-          f"{'depth fps':>9} {'noisy fps':>9}")
+          f"{'(best)':>7} {'depth fps':>9} {'noisy fps':>9} {'in leaves':>9}")
     for setting, row in report["settings"].items():
         print(f"{setting:8} {row['leaves']:6d} {row['dynamic_leaves']:4d} {row['build_s']:9.2f} "
-              f"{row['realtime_factor']:10.1f} {row['depth_fps']:9.1f} "
-              f"{row['noisy_depth_fps']:9.1f}")
+              f"{row['realtime_factor']:10.1f} {row['realtime_factor_best_chunk']:7.1f} "
+              f"{row['depth_fps']:9.1f} {row['noisy_depth_fps']:9.1f} "
+              f"{row['share_of_steps_touching_leaves']:9.0%}")
     goals = report["goals"]
     print(f"goals: build < {goals['build_s']} s indoor, >= {goals['realtime_factor']}x real time, "
           f">= {goals['depth_fps']} depth fps")
