@@ -170,11 +170,12 @@ def run(n: int, seed: int, ee: str = "electrical") -> tuple[dict, dict]:
     leaves, redrawn = sample_leaves(world, n, np.random.default_rng(seed + 1), config)
     kin = ArmKinematics.from_mjcf(T_frame_tool=world.spec.T_flange_opening)
     data, q_home = mujoco.MjData(world.model), world.spec.q_home
-    times, ref_times, ref_ok, errors, reasons, violations = [], [], [], [], {}, 0
+    times, cpu, ref_times, ref_ok, errors, reasons, violations = [], [], [], [], [], {}, 0
     for leaf in leaves:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         plan = planner.plan(q_home, leaf)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         reasons[plan.reason.value] = reasons.get(plan.reason.value, 0) + 1
         if plan.success:
             errors.append(_final_error(world, data, plan))
@@ -196,5 +197,6 @@ def run(n: int, seed: int, ee: str = "electrical") -> tuple[dict, dict]:
                       "plan_time_s": _stats(ref_times, ("median", "p95"))},
     }
     extra = {"ee": ee, "seed": seed, "outcomes": reasons, "redrawn_samples": redrawn,
+             "plan_cpu_time_s": _stats(cpu),
              "setup_s": round(setup_s, 3), "obstacles": len(world.spec.obstacle_geom_ids)}
     return report, extra
