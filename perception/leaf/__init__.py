@@ -4,8 +4,17 @@ Both return `LeafDetection`s in the camera frame (x right, y down, z forward), n
 This package imports nothing from `sim`, `control`, `hardware` or `leaftwin`.
 """
 
+from perception.leaf.classical import detect_leaves_classical
 from perception.leaf.cloud import Trace, detect_leaves, detect_leaves_traced
-from perception.leaf.config import DetectorConfig
+from perception.leaf.config import ClassicalConfig, DetectorConfig
 from perception.leaf.types import LeafDetection
 
-__all__ = ["DetectorConfig", "LeafDetection", "Trace", "detect_leaves", "detect_leaves_traced"]
+__all__ = [
+    "ClassicalConfig",
+    "DetectorConfig",
+    "LeafDetection",
+    "Trace",
+    "detect_leaves",
+    "detect_leaves_classical",
+    "detect_leaves_traced",
+]

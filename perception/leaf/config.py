@@ -176,3 +176,60 @@ DISTANCE_PRESETS: tuple[tuple[float, dict[str, object]], ...] = (
     (math.inf, {"max_distance": 2.1, "voxel_size": 0.0, "eps": 0.016, "outlier_radius": 0.016,
                 "min_points": 4, "min_cluster_points": 15, "max_thickness": 0.09}),
 )
+
+
+@dataclass(frozen=True)
+class ClassicalConfig:
+    """Parameters of the classical 2-D detector (`detect_leaves_classical`, Section 3.2.1).
+
+    Attributes:
+        min_depth: pixels nearer than this are no foreground [m].
+        max_depth: depth segmentation: pixels farther than this are background [m].
+        green_hue: hue range of healthy leaves [deg, 0-360].
+        min_saturation: saturation a leaf pixel needs [0-1].
+        min_value: brightness a leaf pixel needs [0-1].
+        dilate: size of the dilation that smooths the mask's edges [px].
+        canny: (low, high) Canny thresholds on the grey and the depth image [0-255].
+        depth_edge: depth steps larger than this between neighbours are edges too [m].
+        edge_width: edges are widened to this before cutting the mask along them [px].
+        opening: size of the opening that removes slivers and thin bridges [px].
+        min_intensity: first classification: mean brightness inside a contour [0-1].
+        area: first classification: range of the leaf area the contour covers [m^2].
+        ratio: second classification: range of the box's long / short side [-].
+        angle: second classification: range of the box's long-axis angle from the image's
+            x axis that the robot may approach [deg, -90 to 90].
+        merge_distance: boxes whose centres lie closer than this share of the smaller box's
+            short side are one leaf seen twice (double edges) [-].
+    """
+
+    min_depth: float = 0.10
+    max_depth: float = 0.75
+    green_hue: tuple[float, float] = (68.0, 170.0)
+    min_saturation: float = 0.25
+    min_value: float = 0.12
+    dilate: int = 3
+    canny: tuple[float, float] = (40.0, 120.0)
+    depth_edge: float = 0.012
+    edge_width: int = 3
+    opening: int = 5
+    min_intensity: float = 0.12
+    area: tuple[float, float] = (3e-4, 1.5e-2)
+    ratio: tuple[float, float] = (1.2, 5.0)
+    angle: tuple[float, float] = (-90.0, 90.0)
+    merge_distance: float = 0.6
+
+    def __post_init__(self) -> None:
+        owner = "ClassicalConfig"
+        check_positive(owner, self, ("max_depth", "depth_edge", "merge_distance"), False)
+        check_positive(owner, self, ("min_depth", "min_saturation", "min_value",
+                                     "min_intensity"), True)
+        if self.min_depth >= self.max_depth:
+            raise ValueError("ClassicalConfig.min_depth must be below max_depth")
+        for name in ("dilate", "edge_width", "opening"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"ClassicalConfig.{name} must be an integer >= 1 [px]")
+        for name in ("green_hue", "canny", "area", "ratio"):
+            check_range(owner, name, getattr(self, name))
+        check_range(owner, "angle", self.angle, low=-90.0)
+        if self.angle[1] > 90.0:
+            raise ValueError("ClassicalConfig.angle must lie within -90 to 90 deg")

@@ -111,6 +111,8 @@ class FrameScore:
 
     eligible: int = 0
     detected: int = 0
+    facing_eligible: int = 0
+    facing_detected: int = 0
     touching_eligible: int = 0
     touching_detected: int = 0
     detections: int = 0
@@ -120,9 +122,15 @@ class FrameScore:
     errors: list[dict[str, float]] = field(default_factory=list)
 
 
+def view_angle(truth: TruthLeaf) -> float:
+    """Angle between the blade normal and the line of sight to its centre, side ignored [deg]."""
+    sight = truth.center / max(float(np.linalg.norm(truth.center)), 1e-12)
+    return _axis_angle(truth.rotation[:, 2], sight)
+
+
 def score_frame(detections: list[LeafDetection], labels_of_detections: list[int],
                 truths: dict[int, TruthLeaf], min_visible: float = 0.6,
-                max_distance: float = np.inf) -> FrameScore:
+                max_distance: float = np.inf, max_view_angle: float = 70.0) -> FrameScore:
     """Scores one frame's detections.
 
     Args:
@@ -131,6 +139,8 @@ def score_frame(detections: list[LeafDetection], labels_of_detections: list[int]
         truths: ground-truth leaves by id, camera frame.
         min_visible: leaves at least this visible count in the detection rate [0-1].
         max_distance: leaves whose centre is farther count in no rate [m] (the detector's cut).
+        max_view_angle: the facing rate counts only leaves seen within this of face-on [deg];
+            a blade seen edge-on is a sliver with no surface to fit.
 
     Returns:
         The frame's score; the largest detection of a leaf is its match, others are FPs.
@@ -157,6 +167,9 @@ def score_frame(detections: list[LeafDetection], labels_of_detections: list[int]
             continue
         score.eligible += 1
         score.detected += leaf in matched
+        facing = view_angle(truth) <= max_view_angle
+        score.facing_eligible += facing
+        score.facing_detected += facing and leaf in matched
         score.touching_eligible += truth.touching
         score.touching_detected += truth.touching and leaf in matched
     return score

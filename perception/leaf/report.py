@@ -25,18 +25,21 @@ def summarize(scores: list[FrameScore]) -> dict[str, object]:
     """Totals, rates and error statistics over frames.
 
     Returns:
-        JSON-ready dict: counts; detection_rate (leaves >= 60 % visible), touching_rate
+        JSON-ready dict: counts; detection_rate (leaves >= 60 % visible), facing_rate (those
+        seen within 70° of face-on), touching_rate
         (leaves touching others of their whorl), false_positive_rate (share of detections);
         per error key mean, std, median and mean_abs (mm or deg); stem_tip_ok and
         upper_side_ok shares.
     """
     total = {k: int(sum(getattr(s, k) for s in scores)) for k in (
-        "eligible", "detected", "touching_eligible", "touching_detected", "detections",
-        "false_positives", "discoloured_passed", "partial_detected")}
+        "eligible", "detected", "facing_eligible", "facing_detected", "touching_eligible",
+        "touching_detected", "detections", "false_positives", "discoloured_passed",
+        "partial_detected")}
     errors = [e for s in scores for e in s.errors]
     out: dict[str, object] = {
         "frames": len(scores), **total,
         "detection_rate": _rate(total["detected"], total["eligible"]),
+        "facing_rate": _rate(total["facing_detected"], total["facing_eligible"]),
         "touching_rate": _rate(total["touching_detected"], total["touching_eligible"]),
         "false_positive_rate": _rate(total["false_positives"], total["detections"]),
         "matched": len(errors),
@@ -77,6 +80,8 @@ def format_report(summary: dict[str, object], seed_setting: str = "indoor") -> s
         f"{'':34}{'this':>10}{'seed':>10}",
         f"{'detection (>= 60% visible)':34}{_pct(summary['detection_rate']):>10}"
         f"{_pct(seed_rate):>10}   ({summary['detected']}/{summary['eligible']})",
+        f"{'  of those within 70° of face-on':34}{_pct(summary['facing_rate']):>10}{'':>10}"
+        f"   ({summary['facing_detected']}/{summary['facing_eligible']})",
         f"{'detection, touching whorl leaves':34}{_pct(summary['touching_rate']):>10}{'':>10}"
         f"   ({summary['touching_detected']}/{summary['touching_eligible']})",
         f"{'false positives / detections':34}{_pct(summary['false_positive_rate']):>10}"
