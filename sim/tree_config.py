@@ -71,10 +71,14 @@ class TreeConfig:
 
     @classmethod
     def field(cls) -> TreeConfig:
-        """Orchard tree: 3 m tall, 800 leaves, canopy skirt down to 0.3 m, no pot."""
+        """Orchard tree: 2.8 m tall, 1000 leaves, canopy skirt down to 0.25 m, no pot.
+
+        Denser than the indoor tree: about 90 leaves per square metre of canopy surface
+        against 75; more leaves would cost ~50 ns of physics step per static leaf.
+        """
         return cls(
-            height=3.0, trunk_height=0.45, trunk_radius=0.07, canopy_radius=1.1,
-            canopy_bottom=0.3, shell_depth=0.35, n_scaffolds=9, n_leaves=800,
+            height=2.8, trunk_height=0.45, trunk_radius=0.07, canopy_radius=0.9,
+            canopy_bottom=0.25, shell_depth=0.3, n_scaffolds=9, n_leaves=1000,
             leaves_per_whorl=(5, 9), pot_radius=0.0, pot_height=0.0,
         )
 

@@ -99,6 +99,16 @@ def add_tree(root: mjcf.RootElement, tree: TreeSpec, pos_world, yaw: float,
              dynamic: np.ndarray, n_pool: int = 8) -> None:
     """Add the tree directly into a scene root (free pool bodies must be world children).
 
+    Names: body `tree` (static, at pos_world and yaw) holds the `bark` visual mesh, collision
+    capsules `trunk` and `branch_{j:03d}`, `pot` and `soil`; its static child `tree_foliage`
+    holds the static leaves; dynamic leaf i is body `leaf_{i:03d}` (child of `tree`, origin at
+    the petiole base) on joints `leaf_{i:03d}_hinge_a` (about the across-blade axis) and
+    `_hinge_b` (about the normal). Every leaf has geoms `leaf_{i:03d}_blade` (mesh, group 2),
+    `_blade_collision` (box, group 3), `_petiole` (box, group 2), `_petiole_collision`
+    (capsule, group 3); a static leaf's collision geoms are disabled. Pool slot k is body
+    `severed_{k}` with free joint `severed_{k}_free` and the same four geom suffixes, parked
+    5 m below the tree, weightless (gravcomp), hidden and non-colliding until used.
+
     Args:
         root: Scene root; gets materials, one mesh per leaf, the `tree` body and the pool.
         tree: Grown tree.
