@@ -30,6 +30,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Iterator
 from dataclasses import replace
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -108,12 +109,13 @@ class ApproachPlanner:
         for flip in (1, -1):
             T_final, _ = approach_frames(leaf, self.spec.cutter_depth, 0.0, flip)
             angles[flip] = rotation_angle(R_now, T_final[:3, :3])
-        order = sorted(angles, key=angles.get)
+        order = sorted(angles, key=lambda flip: angles[flip])
         return order if self.config.try_both_flips else order[:1]
 
     def _plan_pose(self, q_start: np.ndarray, T_offset: np.ndarray,
                    T_final: np.ndarray) -> ApproachPlan:
-        targets = dict(T_base_opening_offset=T_offset, T_base_opening_final=T_final)
+        targets: dict[str, Any] = dict(T_base_opening_offset=T_offset,
+                                       T_base_opening_final=T_final)
         outside = self.workspace.outside(T_offset, T_final)
         if outside:
             return ApproachPlan(False, PlanFailure.UNREACHABLE, outside, **targets)

@@ -8,12 +8,16 @@ a target is inserted halfway, recursively, so the timed path stays on the line.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import mink
 import numpy as np
 
 from control.leaf_target import line_deviation
-from control.plan_config import PlanFailure
+from control.plan_config import PlanConfig, PlanFailure
+
+if TYPE_CHECKING:
+    from control.robot_spec import RobotSpec
 
 _MAX_DEPTH = 4  # halvings of one approach step at most
 
@@ -48,6 +52,24 @@ class IkResult:
 
 class LineFollowing:
     """Line following for `control.ik.OpeningIk` (which provides the IK steps it uses)."""
+
+    if TYPE_CHECKING:  # provided by OpeningIk
+        config: PlanConfig
+        spec: RobotSpec
+        configuration: mink.Configuration
+        frame_task: mink.FrameTask
+        posture_task: mink.PostureTask
+        reach_limits: list
+
+        def _done(self, T_target: np.ndarray, result: IkResult, loose: bool = False) -> bool: ...
+
+        def _step(self, tasks: list | None = None, limits: list | None = None) -> str: ...
+
+        def _fail(self, result: IkResult, reason: PlanFailure, detail: str,
+                  T_target: np.ndarray) -> IkResult: ...
+
+        def diagnose(self, collisions: bool = True) -> tuple[PlanFailure, str]:  # noqa: D102
+            ...  # pragma: no cover
 
     def follow_line(self, q_offset: np.ndarray, T_offset: np.ndarray,
                     T_final: np.ndarray) -> IkResult:

@@ -109,7 +109,7 @@ class ReachabilityMap:
     """
 
     origin: np.ndarray
-    shape: tuple[int, int, int]
+    shape: tuple[int, ...]
     keys: np.ndarray
     q: np.ndarray
     p: np.ndarray
