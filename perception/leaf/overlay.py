@@ -91,3 +91,19 @@ def draw_detections(image: np.ndarray, detections: list[LeafDetection],
         cv2.putText(out, str(i), (center[0] + 5, center[1] - 5), cv2.FONT_HERSHEY_SIMPLEX,
                     0.5, (255, 255, 255), 1, cv2.LINE_AA)
     return out
+
+
+def fit_intrinsics(points: np.ndarray, size: tuple[int, int] = D435_SIZE) -> np.ndarray:
+    """A pinhole K that frames a cloud (seen from its camera origin) in an image of `size`.
+
+    Used to draw clouds that come without an image; a D435i-like K when the cloud is empty.
+    """
+    w, h = size
+    ahead = points[np.isfinite(points).all(axis=1) & (points[:, 2] > 1e-6)]
+    if len(ahead) == 0:
+        return D435_K.copy()
+    tx, ty = ahead[:, 0] / ahead[:, 2], ahead[:, 1] / ahead[:, 2]
+    (x0, x1), (y0, y1) = np.percentile(tx, [0.5, 99.5]), np.percentile(ty, [0.5, 99.5])
+    f = 0.95 * min(w / max(x1 - x0, 1e-6), h / max(y1 - y0, 1e-6))
+    return np.array([[f, 0.0, w / 2 - f * (x0 + x1) / 2], [0.0, f, h / 2 - f * (y0 + y1) / 2],
+                     [0.0, 0.0, 1.0]])
