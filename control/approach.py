@@ -135,6 +135,8 @@ class ApproachPlanner:
             plan = self._checked(transit, line, targets, failures)
             if plan is not None:
                 return plan
+        # shortest moves first: they are the cheapest and the least likely to get stuck
+        blocked.sort(key=lambda line: float(np.max(np.abs(line.path[0] - q_start))))
         for line in blocked:
             transit = self._avoiding_transit(q_start, line.path[0])
             plan = self._checked(transit, line, targets, failures)
@@ -156,20 +158,33 @@ class ApproachPlanner:
 
     def _approach_lines(self, q_start: np.ndarray, T_offset: np.ndarray,
                         T_final: np.ndarray) -> Iterator[tuple[int, IkResult]]:
-        """Yields (stage, result): stage 1 for a failed offset IK, 2 for an approach line."""
+        """Yields (stage, result): stage 1 for a failed offset IK, 2 for an approach line.
+
+        Seeds that converge to a configuration already tried are skipped.
+        """
         cfg, ik = self.config, self.ik
         first = ik.reach(q_start, T_offset, cfg.max_transit_iterations)
-        yield (2, ik.follow_line(first.path[-1], T_offset, T_final)) if first.converged else (
-            1, first)
+        offsets: list[np.ndarray] = [first.path[-1]] if first.converged else []
+        finals: list[np.ndarray] = []
+        if first.converged:
+            line = ik.follow_line(first.path[-1], T_offset, T_final)
+            finals += [line.path[-1]] if line.converged else []
+            yield 2, line
+        else:
+            yield 1, first
         for seed in self.workspace.seeds(T_offset, cfg.seed_count):
             offset = ik.reach(seed, T_offset, cfg.seed_iterations)
-            if offset.converged:
-                q_offset = _unwrap_near(offset.path[-1], q_start, self._continuous)
-                yield 2, ik.follow_line(q_offset, T_offset, T_final)
+            q_offset = _unwrap_near(offset.path[-1], q_start, self._continuous)
+            if offset.converged and _is_new(q_offset, offsets):
+                offsets.append(q_offset)
+                line = ik.follow_line(q_offset, T_offset, T_final)
+                finals += [line.path[-1]] if line.converged else []
+                yield 2, line
         for seed in self.workspace.seeds(T_final, cfg.seed_count):
             final = ik.reach(seed, T_final, cfg.seed_iterations)
-            if final.converged:
-                q_final = _unwrap_near(final.path[-1], q_start, self._continuous)
+            q_final = _unwrap_near(final.path[-1], q_start, self._continuous)
+            if final.converged and _is_new(q_final, finals):
+                finals.append(q_final)
                 back = _reversed(ik.follow_line(q_final, T_final, T_offset), final)
                 # Tracing back that fails says the offset is out of reach along the line: rank
                 # it with the offset-pose failures, not as a deviation of a reachable approach.
@@ -267,6 +282,11 @@ def _failed(result: IkResult, prefix: str, targets: dict, stage: int, **extra) -
     return ApproachPlan(False, result.reason, prefix + result.detail, stage=stage,
                         position_error=result.position_error,
                         orientation_error=result.orientation_error, **targets, **extra)
+
+
+def _is_new(q: np.ndarray, seen: list[np.ndarray], tolerance: float = 1e-3) -> bool:
+    """True when q differs from every configuration in `seen` by more than `tolerance` [rad]."""
+    return all(np.max(np.abs(q - other)) > tolerance for other in seen)
 
 
 def _unwrap_near(q: np.ndarray, q_ref: np.ndarray, continuous: np.ndarray) -> np.ndarray:

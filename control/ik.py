@@ -23,6 +23,18 @@ _NEAR = 1e-3  # slack when reading an active limit off the final state [rad] or 
 _REANCHOR = 0.02
 
 
+class _WatchedCollisionLimit(mink.CollisionAvoidanceLimit):
+    """mink's collision limit that also records whether any pair was within detection range."""
+
+    near = True
+
+    def compute_qp_inequalities(self, configuration: mink.Configuration,
+                                dt: float) -> mink.Constraint:
+        constraint = super().compute_qp_inequalities(configuration, dt)
+        self.near = bool(constraint.h is not None and np.isfinite(constraint.h).any())
+        return constraint
+
+
 class OpeningIk(LineFollowing):
     """mink IK for the opening site of one planning model (tasks and limits built once)."""
 
@@ -38,9 +50,9 @@ class OpeningIk(LineFollowing):
         share = spec.v_max / spec.v_max.max()
         step_velocity, reach_velocity = (step / config.ik_dt * share
                                          for step in (config.max_step, config.reach_step))
-        self.collision_limit = mink.CollisionAvoidanceLimit(
+        self.collision_limit = _WatchedCollisionLimit(
             model, spec.collision_pairs, gain=config.collision_gain,
-            minimum_distance_from_collisions=config.collision_min_distance,
+            minimum_distance_from_collisions=config.avoidance_distance,
             collision_detection_distance=config.collision_detection_distance, broadphase=True,
         )
         joint_limit = mink.ConfigurationLimit(
@@ -48,6 +60,10 @@ class OpeningIk(LineFollowing):
         velocity = {n: mink.VelocityLimit(model, dict(zip(spec.joint_names, v, strict=True)))
                     for n, v in (("move", step_velocity), ("reach", reach_velocity))}
         self.limits = [joint_limit, velocity["move"], self.collision_limit]
+        # Nothing within the detection distance: a longer step cannot reach an obstacle yet.
+        fast = step_velocity * min(config.collision_detection_distance / config.max_step, 3.0)
+        self.free_limits = [joint_limit, mink.VelocityLimit(
+            model, dict(zip(spec.joint_names, fast, strict=True))), self.collision_limit]
         # A pose IK for a 6-dof arm cannot be steered around obstacles (its solutions are
         # isolated), only stalled; so `reach` runs without the collision limit, with longer
         # steps, and its solution is checked for contact by the planner.
@@ -112,13 +128,15 @@ class OpeningIk(LineFollowing):
         """A joint-space move toward `q_to` under the same limits (collisions bend the path)."""
         self.configuration.update(q_from)
         self.joint_task.set_target(q_to)
+        self.collision_limit.near = True  # the first step is a short one
         result = IkResult(path=[np.array(q_from, dtype=float)])
         best, since_best = np.inf, 0
         for _ in range(max_iterations):
             gap = float(np.max(np.abs(self.configuration.q - q_to)))
             if gap <= 1e-4:
                 return result
-            violation = self._step([self.joint_task])
+            limits = self.limits if self.collision_limit.near else self.free_limits
+            violation = self._step([self.joint_task], limits)
             result.path.append(self.configuration.q.copy())
             if violation:
                 result.reason, result.detail = PlanFailure.JOINT_LIMIT, violation
@@ -151,7 +169,7 @@ class OpeningIk(LineFollowing):
     def diagnose(self, collisions: bool = True) -> tuple[PlanFailure, str]:
         """Reads why the IK is stuck at the current q: a blocking geom pair or joint limit."""
         distance, pair = self.clearance() if collisions else (np.inf, ("", ""))
-        if distance <= self.config.collision_min_distance + 2 * _NEAR:
+        if distance <= self.config.avoidance_distance + 2 * _NEAR:
             return PlanFailure.COLLISION, f"blocked by {pair[0]} vs {pair[1]} ({distance:.4f} m)"
         q = self.configuration.q
         margin = self.config.joint_limit_margin + _NEAR

@@ -44,7 +44,10 @@ class PlanConfig:
         orientation_cost, posture_cost: mink task costs (position cost is 1 per metre).
         lm_damping: Levenberg-Marquardt damping of the frame task.
         joint_limit_margin: minimum distance kept from joint limits (mink issue 109).
-        collision_min_distance: minimum clearance kept between colliding geoms.
+        collision_min_distance: clearance the approach and joint-line transits must keep between
+            colliding geoms (a bent transit must not penetrate).
+        avoidance_distance: distance the collision-avoidance limit keeps (larger than the
+            clearance: its linearised steps can overshoot by a few mm around box corners).
         collision_detection_distance: clearance below which a pair enters the collision limit.
         collision_gain: mink collision-limit gain in (0, 1].
         control_dt: sampling period of the output trajectory (the control rate).
@@ -78,6 +81,7 @@ class PlanConfig:
     lm_damping: float = 1e-3
     joint_limit_margin: float = 0.02
     collision_min_distance: float = 0.005
+    avoidance_distance: float = 0.01
     collision_detection_distance: float = 0.1
     collision_gain: float = 0.85
     control_dt: float = 0.01
@@ -102,5 +106,7 @@ class PlanConfig:
             raise ValueError(f"PlanConfig.cut_margin must be >= 0 [m], got {self.cut_margin}")
         if self.collision_gain > 1:
             raise ValueError("PlanConfig.collision_gain must lie in (0, 1]")
-        if self.collision_detection_distance <= self.collision_min_distance:
-            raise ValueError("collision_detection_distance must exceed collision_min_distance")
+        if self.collision_detection_distance <= max(self.collision_min_distance,
+                                                    self.avoidance_distance):
+            raise ValueError("collision_detection_distance must exceed collision_min_distance "
+                             "and avoidance_distance")
