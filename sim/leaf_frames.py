@@ -11,10 +11,10 @@ from sim.tree import TreeSpec
 GEOM_SUFFIXES = ("blade", "blade_collision", "petiole", "petiole_collision")
 
 
-def geom_id(model: mujoco.MjModel, name: str) -> int:
-    """Geom id by name, with a short error naming what is missing."""
+def geom_id(model: mujoco.MjModel, name: str, required: bool = True) -> int:
+    """Geom id by name (-1 if absent and not required), with a short error naming it."""
     gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
-    if gid < 0:
+    if gid < 0 and required:
         raise KeyError(f"geom {name!r} not in the model; was the tree added with "
                        "sim.tree_mjcf.add_tree from the same TreeSpec?")
     return gid
@@ -30,7 +30,8 @@ class LeafFrames:
     """Per-leaf geom ids, carrier body and the leaf's points in the carrier's frame.
 
     Attributes:
-        geoms: (N, 4) ids of blade, blade_collision, petiole, petiole_collision.
+        geoms: (N, 4) ids of blade, blade_collision, petiole, petiole_collision; -1 for the
+            collision geoms of static leaves added without them.
         leaf_body: (N,) id of `leaf_{i:03d}`, -1 for static leaves.
         carrier: (N,) body each leaf currently rides on.
         center_local, R_local: (N, 3), (N, 3, 3) blade frame in the carrier's frame.
@@ -43,8 +44,9 @@ class LeafFrames:
 
     def __init__(self, model: mujoco.MjModel, tree: TreeSpec):
         n = len(tree.leaves)
-        self.geoms = np.array([[geom_id(model, f"leaf_{i:03d}_{s}") for s in GEOM_SUFFIXES]
-                               for i in range(n)], dtype=int)
+        self.geoms = np.array([[geom_id(model, f"leaf_{i:03d}_{s}",
+                                        required=not s.endswith("collision"))
+                                for s in GEOM_SUFFIXES] for i in range(n)], dtype=int)
         self.leaf_body = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY,
                                                      f"leaf_{i:03d}") for i in range(n)])
         foliage = model.body("tree_foliage").id

@@ -80,36 +80,46 @@ def blade_inertia(mass: float, length: float, width: float) -> np.ndarray:
     return mass * np.array([b2 + t2, a2 + t2, a2 + b2]) / 4.0
 
 
+COLLISION_MODES = ("enabled", "disabled", "none")
+COLLISION_RGBA = (0.2, 0.6, 0.2, 0.4)
+
+
 def add_leaf_geoms(parent, leaf: LeafSpec, T_parent_tree: np.ndarray, prefix: str,
-                   collide: bool = True) -> None:
-    """Add blade and petiole geoms (visual + collision) of a leaf to a body.
+                   collision_geoms: str = "enabled") -> None:
+    """Add blade and petiole geoms (visual, and collision unless "none") of a leaf to a body.
 
     Args:
         parent: MJCF body element.
         leaf: Leaf, tree frame.
         T_parent_tree: (4, 4) pose of the tree frame in the parent body's frame.
         prefix: Geom name prefix, "leaf_007".
-        collide: False gives the collision geoms contype = conaffinity = 0 (static leaves).
+        collision_geoms: "enabled" (leaf masks), "disabled" (contype = conaffinity = 0) or
+            "none" (no collision geoms).
     """
-    contype, conaffinity = ((collision.LEAF_CONTYPE, collision.LEAF_CONAFFINITY) if collide
-                            else (0, 0))
+    if collision_geoms not in COLLISION_MODES:
+        raise ValueError(f"collision_geoms must be one of {COLLISION_MODES}, "
+                         f"got {collision_geoms!r}")
     Rp, tp = T_parent_tree[:3, :3], T_parent_tree[:3, 3]
     centre, quat = Rp @ leaf.center + tp, quat_from_matrix(Rp @ leaf.R)
     rgba = [*np.round(leaf.rgb, 4), 1.0]
     parent.add("geom", name=f"{prefix}_blade", type="mesh", mesh=mesh_name(leaf.index),
                pos=centre, quat=quat, rgba=rgba, material="tree_leaf", group=VISUAL_GROUP,
                contype=0, conaffinity=0, mass=0)
-    parent.add("geom", name=f"{prefix}_blade_collision", type="box",
-               size=collision_half_size(leaf), pos=centre, quat=quat, group=COLLISION_GROUP,
-               contype=contype, conaffinity=conaffinity, rgba=[0.2, 0.6, 0.2, 0.4], mass=0)
     fromto = np.concatenate([Rp @ leaf.petiole_base + tp, Rp @ leaf.blade_base + tp])
     # A square box draws in 12 triangles, a capsule in ~950; at camera range they look alike.
     parent.add("geom", name=f"{prefix}_petiole", type="box", fromto=fromto,
                size=[PETIOLE_RADIUS, PETIOLE_RADIUS], rgba=rgba, material="tree_leaf",
                group=VISUAL_GROUP, contype=0, conaffinity=0, mass=0)
+    if collision_geoms == "none":
+        return
+    masks = (dict(contype=collision.LEAF_CONTYPE, conaffinity=collision.LEAF_CONAFFINITY)
+             if collision_geoms == "enabled" else dict(contype=0, conaffinity=0))
+    parent.add("geom", name=f"{prefix}_blade_collision", type="box",
+               size=collision_half_size(leaf), pos=centre, quat=quat, group=COLLISION_GROUP,
+               rgba=COLLISION_RGBA, mass=0, **masks)
     parent.add("geom", name=f"{prefix}_petiole_collision", type="capsule", fromto=fromto,
-               size=[PETIOLE_RADIUS], group=COLLISION_GROUP, contype=contype,
-               conaffinity=conaffinity, rgba=[0.2, 0.6, 0.2, 0.4], mass=0)
+               size=[PETIOLE_RADIUS], group=COLLISION_GROUP, rgba=COLLISION_RGBA, mass=0,
+               **masks)
 
 
 def _hinge_gains(mass, inertia_c, com_body, axis_body):

@@ -37,9 +37,10 @@ class PoolMixin:
         self.leaf_of_slot = np.full(len(bodies), -1)
         self.stem_length = np.full(self.n_leaves, np.nan)
         base = np.full(m.ngeom, -1)
-        base[f.geoms] = np.arange(self.n_leaves)[:, None]
+        owner = np.broadcast_to(np.arange(self.n_leaves)[:, None], f.geoms.shape)
+        base[f.geoms[f.geoms >= 0]] = owner[f.geoms >= 0]
         self._base_leaf_of_geom = base
-        geoms = np.concatenate([f.geoms.ravel(), self.pool_geoms.ravel()])
+        geoms = np.concatenate([f.geoms[f.geoms >= 0], self.pool_geoms.ravel()])
         dofs = (self._pool_dof[:, None] + np.arange(6)).ravel()
         self._snapshot = surgery.Snapshot(m, geoms, self.pool_body, dofs)
 
@@ -73,9 +74,7 @@ class PoolMixin:
                                      truth.petiole_base, truth.blade_base, R[i], leaf.length)
         stem_dir = R[i].T @ (truth.blade_base - truth.petiole_base)
         stem_dir /= max(np.linalg.norm(stem_dir), 1e-12)
-        twist = np.empty(6)
-        mujoco.mj_objectVelocity(m, data, mujoco.mjtObj.mjOBJ_GEOM,
-                                 int(self.frames.geoms[i, 1]), twist, 0)
+        twist = self._velocity_at(data, int(self.frames.carrier[i]), centers[i])
         self._dress_slot(k, i, stem, stem_dir)
         self._leave_stump(i, stem)
         surgery.set_free_pose(m, data, self._pool_qpos[k], self._pool_dof[k], centers[i], R[i],
@@ -85,6 +84,13 @@ class PoolMixin:
         self.leaf_of_geom[self.pool_geoms[k]] = i
         mujoco.mj_forward(m, data)
         return k
+
+    def _velocity_at(self, data, body: int, point: np.ndarray) -> np.ndarray:
+        """(angular, linear) velocity of a body at a world point, world axes."""
+        twist = np.empty(6)
+        mujoco.mj_objectVelocity(self.model, data, mujoco.mjtObj.mjOBJ_XBODY, body, twist, 0)
+        twist[3:] += np.cross(twist[:3], point - data.xpos[body])
+        return twist
 
     def _check_severable(self, i: int) -> int:
         if not 0 <= i < self.n_leaves:
@@ -103,15 +109,16 @@ class PoolMixin:
         blade, blade_col, pet, pet_col = self.pool_geoms[k]
         surgery.copy_geom_shape(m, blade, f.geoms[i, 0])
         surgery.set_geom_pose(m, blade, f.mesh_offset_pos[i], f.mesh_offset_quat[i])
-        surgery.copy_geom_shape(m, blade_col, f.geoms[i, 1])
-        surgery.set_geom_pose(m, blade_col, np.zeros(3), (1.0, 0.0, 0.0, 0.0))
+        surgery.set_box(m, blade_col, leaf_mjcf.collision_half_size(leaf))
+        m.geom_rgba[blade_col] = leaf_mjcf.COLLISION_RGBA
         surgery.enable_leaf_collisions(m, blade_col)
         base = np.array([-0.5 * leaf.length, 0.0, -leaf_shape.centre_height(leaf.length,
                                                                             leaf.droop)])
         if stem > surgery.MIN_STUB:
-            for g, src in ((pet, f.geoms[i, 2]), (pet_col, f.geoms[i, 3])):
-                surgery.copy_geom_shape(m, g, src)
+            surgery.copy_geom_shape(m, pet, f.geoms[i, 2])
+            for g in (pet, pet_col):
                 surgery.set_rod(m, g, base - stem * stem_dir, base)
+            m.geom_rgba[pet_col] = leaf_mjcf.COLLISION_RGBA
             surgery.enable_leaf_collisions(m, pet_col)
         mass = leaf_mjcf.blade_mass(leaf)
         surgery.set_pool_inertia(m, self.pool_body[k], self._pool_dof[k], mass,
@@ -120,13 +127,14 @@ class PoolMixin:
     def _leave_stump(self, i: int, stem: float) -> None:
         """Hide leaf i's attached blade; shorten its petiole to what stays on the tree."""
         m, f = self.model, self.frames
-        surgery.hide_geom(m, f.geoms[i, 0])
-        surgery.hide_geom(m, f.geoms[i, 1])
+        for g in f.geoms[i, :2]:
+            if g >= 0:
+                surgery.hide_geom(m, g)
         if stem <= 0.0:
             return  # cut through the blade: the whole petiole stays on the tree
         p0, p1 = f.petiole_base_local[i], f.blade_base_local[i]
         stump = float(np.linalg.norm(p1 - p0)) - stem
-        for g in f.geoms[i, 2:]:
+        for g in f.geoms[i, 2:][f.geoms[i, 2:] >= 0]:
             if stump < surgery.MIN_STUB:
                 surgery.hide_geom(m, g)
             else:

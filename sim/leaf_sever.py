@@ -71,6 +71,14 @@ def set_geom_pose(model: mujoco.MjModel, g: int, pos, quat) -> None:
     model.geom_sameframe[g] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
 
 
+def set_box(model: mujoco.MjModel, g: int, half_size: np.ndarray) -> None:
+    """Make box geom g a box of `half_size` [m] centred on its body's frame."""
+    set_geom_pose(model, g, np.zeros(3), (1.0, 0.0, 0.0, 0.0))
+    model.geom_size[g] = half_size
+    model.geom_rbound[g] = float(np.linalg.norm(half_size))
+    model.geom_aabb[g] = (0.0, 0.0, 0.0, *half_size)
+
+
 def set_rod(model: mujoco.MjModel, g: int, p0: np.ndarray, p1: np.ndarray) -> None:
     """Make petiole geom g (a capsule, or a square box) span p0→p1 in its body's frame."""
     axis = p1 - p0

@@ -7,9 +7,9 @@ and the ground (see `sim.collision`), never each other or the wood.
 Measured costs that shaped this (MuJoCo 4.0.1, one core, per 2 ms step): every geom in a body
 that has any collidable geom costs ~35 ns in collision detection even when it cannot collide,
 so static leaves live in their own body whose geoms never collide (~12 ns each). Static leaves
-are out of the arm's reach by construction and must not be rigid obstacles, so their collision
-geoms exist (uniform naming) but are disabled. A dynamic leaf costs ~0.5 us; joint limits
-would nearly double that, so the petiole hinges are unlimited.
+are out of the arm's reach by construction and must not be rigid obstacles, so by default they
+have visual geoms only. A dynamic leaf costs ~0.5 us; joint limits would nearly double that,
+so the petiole hinges are unlimited.
 """
 
 from __future__ import annotations
@@ -96,7 +96,7 @@ def _add_pool_slot(worldbody, k: int, pos: np.ndarray) -> None:
 
 
 def add_tree(root: mjcf.RootElement, tree: TreeSpec, pos_world, yaw: float,
-             dynamic: np.ndarray, n_pool: int = 8) -> None:
+             dynamic: np.ndarray, n_pool: int = 8, static_collision_geoms: bool = False) -> None:
     """Add the tree directly into a scene root (free pool bodies must be world children).
 
     Names: body `tree` (static, at pos_world and yaw) holds the `bark` visual mesh, collision
@@ -104,8 +104,11 @@ def add_tree(root: mjcf.RootElement, tree: TreeSpec, pos_world, yaw: float,
     holds the static leaves; dynamic leaf i is body `leaf_{i:03d}` (child of `tree`, origin at
     the petiole base) on joints `leaf_{i:03d}_hinge_a` (about the across-blade axis) and
     `_hinge_b` (about the normal). Every leaf has geoms `leaf_{i:03d}_blade` (mesh, group 2),
-    `_blade_collision` (box, group 3), `_petiole` (box, group 2), `_petiole_collision`
-    (capsule, group 3); a static leaf's collision geoms are disabled. Pool slot k is body
+    `_petiole` (box, group 2) and, if dynamic, `_blade_collision` (box, group 3) and
+    `_petiole_collision` (capsule, group 3). Static leaves have no collision geoms unless
+    `static_collision_geoms` (then present but disabled): they are out of reach and must not
+    be rigid obstacles, and the two geoms cost ~20 ns each per step (39 us/step on the
+    1000-leaf field tree). Pool slot k is body
     `severed_{k}` with free joint `severed_{k}_free` and the same four geom suffixes, parked
     5 m below the tree, weightless (gravcomp), hidden and non-colliding until used.
 
@@ -116,6 +119,8 @@ def add_tree(root: mjcf.RootElement, tree: TreeSpec, pos_world, yaw: float,
         yaw: Rotation of the tree about the world z axis [rad].
         dynamic: (n_leaves,) bool; True leaves become hinged bodies, the rest static geoms.
         n_pool: Number of free bodies available for severed leaves.
+        static_collision_geoms: Give static leaves (disabled) collision geoms too, so that
+            every leaf has all four geom names.
     """
     dynamic = np.asarray(dynamic, dtype=bool)
     if dynamic.shape != (len(tree.leaves),):
@@ -134,6 +139,7 @@ def add_tree(root: mjcf.RootElement, tree: TreeSpec, pos_world, yaw: float,
         if dynamic[leaf.index]:
             add_dynamic_leaf(body, leaf, degrees)
         else:
-            add_leaf_geoms(foliage, leaf, np.eye(4), f"leaf_{leaf.index:03d}", collide=False)
+            add_leaf_geoms(foliage, leaf, np.eye(4), f"leaf_{leaf.index:03d}",
+                           "disabled" if static_collision_geoms else "none")
     for k in range(n_pool):
         _add_pool_slot(root.worldbody, k, pool_park_position(pos_world, k))

@@ -86,9 +86,10 @@ def test_same_seed_gives_identical_model_xml(tree, dynamic):
 def test_names_follow_the_convention(sim, tree, dynamic):
     model, _, _ = sim
     i, j = int(np.flatnonzero(dynamic)[0]), int(np.flatnonzero(~dynamic)[0])
-    for k in (i, j):
-        for suffix in ("blade", "blade_collision", "petiole", "petiole_collision"):
-            model.geom(f"leaf_{k:03d}_{suffix}")
+    for suffix in ("blade", "blade_collision", "petiole", "petiole_collision"):
+        model.geom(f"leaf_{i:03d}_{suffix}")
+    model.geom(f"leaf_{j:03d}_blade"), model.geom(f"leaf_{j:03d}_petiole")
+    assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"leaf_{j:03d}_blade_collision") < 0
     model.body(f"leaf_{i:03d}")
     model.joint(f"leaf_{i:03d}_hinge_a"), model.joint(f"leaf_{i:03d}_hinge_b")
     assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"leaf_{j:03d}") == -1
@@ -97,6 +98,19 @@ def test_names_follow_the_convention(sim, tree, dynamic):
     assert model.geom("leaf_000_blade").group == 2 and model.geom("leaf_000_blade").contype == 0
     assert model.geom(f"leaf_{i:03d}_blade_collision").group == 3
     assert model.geom(f"leaf_{i:03d}_blade_collision").contype == collision.LEAF_CONTYPE
+
+
+def test_static_collision_geoms_on_request_are_disabled(tree, dynamic):
+    root = scene_root(tree, dynamic)
+    full = mjcf.RootElement(model="full")
+    add_tree(full, tree, POS, YAW, dynamic, n_pool=1, static_collision_geoms=True)
+    model, _ = compile_root(full)
+    j = int(np.flatnonzero(~dynamic)[0])
+    for suffix in ("blade_collision", "petiole_collision"):
+        geom = model.geom(f"leaf_{j:03d}_{suffix}")
+        assert geom.contype == 0 and geom.conaffinity == 0
+    assert model.ngeom > compile_root(root)[0].ngeom
+    LeafRegistry(model, tree, T_world_tree())
 
 
 def test_tree_steps_without_warnings_and_without_leaf_leaf_contacts(sim):
