@@ -4,9 +4,11 @@ Run: python -m benchmarks.tree_speed [--json PATH] [--seconds S] [--seed N] [--n
 
 Physics runs on one core (MuJoCo steps single-threaded) in a minimal scene: a floor, the tree and
 a mocap box the size of an end-effector touring the leaves within reach at 0.2 m/s. Three leaf
-designs are compared: the chosen one (leaves within reach hinged, the rest static), every leaf
-hinged, and every leaf static. Real-time factors are given over the whole run (wall clock) and
-for the fastest 100-step chunk, which is robust to other processes on a shared machine.
+designs are compared: the chosen one (leaves within reach hinged, the rest static geoms without
+collision geoms), the same with (disabled) collision geoms on the static leaves, every leaf
+hinged, and every leaf static. The designs run interleaved, chunk by chunk; real-time factors
+are given over the whole run (wall clock) and for the fastest 100-step chunk, which is robust
+to other processes on a shared machine.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ def reach_centre(tree: TreeSpec) -> np.ndarray:
     return np.array([float(tree.centers[band, 0].max()), 0.0, z])
 
 
-def scene(tree: TreeSpec, dynamic: np.ndarray):
+def scene(tree: TreeSpec, dynamic: np.ndarray, static_collision: bool = False):
     """PyMJCF root: floor, tree at the origin, a mocap box with the robot's collision masks."""
     from dm_control import mjcf
 
@@ -55,7 +57,7 @@ def scene(tree: TreeSpec, dynamic: np.ndarray):
     box.add("geom", name="sweeper", type="box", size=[0.04, 0.04, 0.06],
             contype=collision.ROBOT_CONTYPE, conaffinity=collision.ROBOT_CONAFFINITY)
     root.worldbody.add("camera", name="view", pos=[5, 0, 1], xyaxes=[0, 1, 0, 0, 0, 1])
-    add_tree(root, tree, np.zeros(3), 0.0, dynamic)
+    add_tree(root, tree, np.zeros(3), 0.0, dynamic, static_collision_geoms=static_collision)
     return root
 
 
@@ -104,29 +106,51 @@ def sweep(data, path: np.ndarray, t: float) -> None:
     data.mocap_pos[0] = path[k] + u * (path[k + 1] - path[k])
 
 
-def physics_speed(tree: TreeSpec, dynamic: np.ndarray, seconds: float) -> dict[str, float]:
-    """Real-time factor of the sweep, and how often the box touches a leaf."""
-    mujoco = _mujoco()
-    root = scene(tree, dynamic)
-    model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
-    data = mujoco.MjData(model)
-    path = sweep_path(tree, dynamic)
-    leafy = np.array([(model.geom(g).name or "").startswith("leaf_")
-                      for g in range(model.ngeom)])
-    steps, touching, best = int(seconds / TIMESTEP), 0, np.inf
-    start = time.perf_counter()
+class _Run:
+    """One design's model, state and tallies during the interleaved physics runs."""
+
+    def __init__(self, tree: TreeSpec, dynamic: np.ndarray, static_collision: bool):
+        mujoco = _mujoco()
+        root = scene(tree, dynamic, static_collision)
+        self.model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
+        self.data = mujoco.MjData(self.model)
+        self.path = sweep_path(tree, dynamic)
+        self.leafy = np.array([(self.model.geom(g).name or "").startswith("leaf_")
+                               for g in range(self.model.ngeom)])
+        self.dynamic, self.wall, self.best, self.touching = int(dynamic.sum()), 0.0, np.inf, 0
+
+    def chunk(self, steps: int) -> None:
+        mujoco, m, d = _mujoco(), self.model, self.data
+        start = time.perf_counter()
+        for _ in range(steps):
+            sweep(d, self.path, d.time)
+            mujoco.mj_step(m, d)
+            self.touching += bool(np.any(self.leafy[d.contact.geom[:d.ncon]]))
+        elapsed = time.perf_counter() - start
+        self.wall, self.best = self.wall + elapsed, min(self.best, elapsed / steps)
+
+
+def physics_speeds(tree: TreeSpec, designs: dict, seconds: float) -> dict[str, dict]:
+    """Real-time factors of the sweep per design, and how often the box touches a leaf.
+
+    Designs run interleaved, chunk by chunk, so load from other processes hits them alike.
+
+    Args:
+        tree: The tree.
+        designs: name -> (dynamic mask (n_leaves,) bool, static leaves get collision geoms).
+        seconds: Simulated time per design [s].
+    """
+    runs = {name: _Run(tree, *design) for name, design in designs.items()}
+    steps = int(seconds / TIMESTEP)
     for k0 in range(0, steps, CHUNK):
-        t_chunk = time.perf_counter()
-        for _ in range(min(CHUNK, steps - k0)):
-            sweep(data, path, data.time)
-            mujoco.mj_step(model, data)
-            touching += bool(np.any(leafy[data.contact.geom[:data.ncon]]))
-        best = min(best, (time.perf_counter() - t_chunk) / min(CHUNK, steps - k0))
-    wall = time.perf_counter() - start
-    return {"dynamic_leaves": int(dynamic.sum()), "realtime_factor": seconds / wall,
-            "realtime_factor_best_chunk": TIMESTEP / best, "us_per_step_best": best * 1e6,
-            "share_of_steps_touching_leaves": touching / steps,
-            "warnings": int(sum(w.number for w in data.warning))}
+        for r in runs.values():
+            r.chunk(min(CHUNK, steps - k0))
+    return {name: {"dynamic_leaves": r.dynamic, "realtime_factor": seconds / r.wall,
+                   "realtime_factor_best_chunk": TIMESTEP / r.best,
+                   "us_per_step_best": r.best * 1e6,
+                   "share_of_steps_touching_leaves": r.touching / steps,
+                   "warnings": int(sum(w.number for w in r.data.warning))}
+            for name, r in runs.items()}
 
 
 def depth_fps(tree: TreeSpec, frames: int = 20) -> dict[str, float]:
@@ -156,10 +180,12 @@ def run(seconds: float, seed: int, render: bool) -> dict:
     for name, config in (("indoor", TreeConfig.indoor()), ("field", TreeConfig.field())):
         tree = grow_tree(config, np.random.default_rng(seed))
         near = tree.leaves_within(reach_centre(tree), REACH_RADIUS)
-        out[name] = {"build": build_times(config, seed), "physics": {
-            "near_hinged_rest_static": physics_speed(tree, near, seconds),
-            "all_hinged": physics_speed(tree, np.ones_like(near), seconds),
-            "all_static": physics_speed(tree, np.zeros_like(near), seconds)}}
+        designs = {"near_hinged_rest_static": (near, False),
+                   "same_with_static_collision_geoms": (near, True),
+                   "all_hinged": (np.ones_like(near), False),
+                   "all_static": (np.zeros_like(near), False)}
+        out[name] = {"build": build_times(config, seed),
+                     "physics": physics_speeds(tree, designs, seconds)}
         if render:
             out[name]["render"] = depth_fps(tree)
     return out
@@ -174,7 +200,7 @@ def report(result: dict) -> str:
                      f"{b['total_s']:.2f} s (grow {b['grow_s']:.2f}, mjcf {b['mjcf_s']:.2f}, "
                      f"xml {b['xml_s']:.2f}, compile {b['compile_s']:.2f})")
         for design, p in result[name]["physics"].items():
-            lines.append(f"  {design:24s} {p['dynamic_leaves']:4d} hinged: "
+            lines.append(f"  {design:33s} {p['dynamic_leaves']:4d} hinged: "
                          f"{p['realtime_factor']:5.1f}x real time "
                          f"(best chunk {p['realtime_factor_best_chunk']:5.1f}x, "
                          f"{p['us_per_step_best']:.0f} us/step), box touching leaves "
