@@ -11,11 +11,11 @@ from dataclasses import asdict, replace
 import numpy as np
 import torch
 
-from perception.infant.decode import DecodeConfig, contact_ious
+from perception.infant.decode import DecodeConfig
 from perception.infant.evaluate import evaluate, roc_points
 from perception.infant.features import FeatureConfig
-from perception.infant.keyframes import KeyframeConfig, fit_iou_threshold
 from perception.infant.recogniser import Recogniser
+from perception.infant.rules import fit_keyframes
 from perception.infant.schema import InfantDataset
 from perception.infant.sequences import VideoSequence, prepare
 from perception.infant.splits import SPLIT_NAMES, SplitConfig, split_videos
@@ -29,22 +29,6 @@ def videos_of(dataset: InfantDataset, split: str, config: SplitConfig) -> list[s
     if split not in EVAL_SPLITS:
         raise ValueError(f"split {split!r}: choose from {list(EVAL_SPLITS)}")
     return dataset.video_ids if split == "all" else split_videos(dataset, config)[split]
-
-
-def _relative_reaches(seq: VideoSequence, dataset: InfantDataset) -> list[tuple[int, int, str]]:
-    first = seq.targets.first_frame
-    return [(r.onset - first, r.offset - first, r.hand) for r in dataset.reaches.get(seq.video, ())]
-
-
-def fit_keyframes(
-    sequences: list[VideoSequence], dataset: InfantDataset, base: KeyframeConfig | None = None
-) -> KeyframeConfig:
-    """The Section 2.3.1 parameters with the contact IoU threshold fit on these videos."""
-    at, before = contact_ious(
-        [(s.features.distance, s.features.iou) for s in sequences],
-        [_relative_reaches(s, dataset) for s in sequences],
-    )
-    return replace(base or KeyframeConfig(), iou_threshold=max(fit_iou_threshold(at, before), 1e-3))
 
 
 def fit(
@@ -127,3 +111,52 @@ def json_safe(value):
     if isinstance(value, float) and not np.isfinite(value):
         return None
     return value
+
+
+def fit_and_report(
+    dataset: InfantDataset,
+    train_config: TrainConfig,
+    features: FeatureConfig | None = None,
+    split: SplitConfig | None = None,
+    splits: tuple[str, ...] = SPLIT_NAMES,
+) -> tuple[Recogniser, dict]:
+    """Fit on the train set, then evaluate every requested non-empty set of the split."""
+    recogniser, result = fit(dataset, train_config, features, split)
+    report = {
+        "model": train_config.model.name,
+        "params": result.params,
+        "train_time_s": result.train_time_s,
+        "epochs_run": result.epochs_run,
+        "best_epoch": result.best_epoch,
+        "train_videos": recogniser.info["train_videos"],
+        "train_frames": recogniser.info["train_frames"],
+        "splits": {},
+    }
+    for name in splits:
+        if videos_of(dataset, name, recogniser.split):
+            report["splits"][name] = evaluate_split(recogniser, dataset, name, with_roc=True)
+    return recogniser, report
+
+
+def sweep(
+    dataset: InfantDataset,
+    base: TrainConfig,
+    batches: tuple[int | None, ...],
+    hiddens: tuple[int, ...],
+    features: FeatureConfig | None = None,
+    split: SplitConfig | None = None,
+) -> list[dict]:
+    """Table 2.6: vary the batch size at the base hidden size, then the hidden size at full batch.
+
+    Each row holds the setting, training time and the train/val/test reports (ROC left out).
+    """
+    settings = [(b, base.model.hidden) for b in batches]
+    settings += [(None, h) for h in hiddens if (None, h) not in settings]
+    rows = []
+    for batch, hidden in settings:
+        config = replace(base, batch=batch, model=replace(base.model, hidden=hidden))
+        _, report = fit_and_report(dataset, config, features, split, ("train", "val", "test"))
+        for s in report["splits"].values():
+            s.pop("roc", None)
+        rows.append({"batch": batch, "hidden": hidden, **report})
+    return rows

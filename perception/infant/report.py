@@ -1,0 +1,165 @@
+"""Plain-text tables of our results beside the seed's (Tables 2.4-2.7)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from perception.infant.seed_results import TABLE_2_4_PARAMS, TABLE_2_5, TABLE_2_7, seed_sweep_row
+
+
+def format_table(headers: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
+    """Left-aligned columns; floats to 3 significant digits (one decimal from 10), None as "-"."""
+
+    def cell(v: object) -> str:
+        if v is None:
+            return "-"
+        if isinstance(v, float):
+            if v != v:
+                return "nan"
+            return f"{v:.3g}" if abs(v) < 10 else f"{v:.1f}" if abs(v) < 1000 else f"{v:.0f}"
+        return str(v)
+
+    table = [[cell(v) for v in r] for r in [headers, *rows]]
+    widths = [max(len(r[i]) for r in table) for i in range(len(headers))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in table]
+    return "\n".join([lines[0], "  ".join("-" * w for w in widths), *lines[1:]])
+
+
+def _acc(report: dict, split: str) -> float | None:
+    s = report["splits"].get(split)
+    return 100.0 * s["accuracy"] if s else None
+
+
+def table_2_5(reports: Sequence[dict], split: str = "test") -> str:
+    """Models: parameters, accuracies, precision, recall, AUC (ours / seed's), keyframes, times."""
+    headers = [
+        "model",
+        "params",
+        "seed",
+        "train %",
+        "val %",
+        "test %",
+        "seed test %",
+        "P",
+        "R",
+        "AUC",
+        "seed P/R/AUC",
+        "onset",
+        "offset",
+        "hand",
+        "F1@50",
+        "train s",
+        "ms/frame",
+    ]
+    rows = []
+    for r in reports:
+        s, seed = r["splits"][split], TABLE_2_5.get(r["model"], {})
+        seed_prc = (
+            "/".join(f"{seed[k]:.2f}" for k in ("precision", "recall", "auc")) if seed else None
+        )
+        rows.append(
+            [
+                r["model"],
+                r["params"],
+                seed.get("params"),
+                _acc(r, "train"),
+                _acc(r, "val"),
+                _acc(r, "test"),
+                seed.get("test_acc"),
+                s["precision"],
+                s["recall"],
+                s["auc"],
+                seed_prc,
+                s["onset_error_frames_median"],
+                s["offset_error_frames_median"],
+                s["hand_accuracy"],
+                s["f1@50"],
+                r["train_time_s"],
+                s["inference_ms_per_frame"],
+            ]
+        )
+    return format_table(headers, rows)
+
+
+def table_2_6(rows: Sequence[dict]) -> str:
+    """Batch and hidden-size sweep beside the seed's Table 2.6."""
+    headers = [
+        "batch",
+        "hidden",
+        "params",
+        "train %",
+        "val %",
+        "test %",
+        "P",
+        "R",
+        "AUC",
+        "seed test %",
+        "seed P/R/AUC",
+        "train s",
+        "epochs",
+    ]
+    out = []
+    for r in rows:
+        s, seed = r["splits"].get("test", {}), seed_sweep_row(r["batch"], r["hidden"])
+        seed_prc = (
+            "/".join(f"{seed[k]:.2f}" for k in ("precision", "recall", "auc")) if seed else None
+        )
+        out.append(
+            [
+                r["batch"] or "full",
+                r["hidden"],
+                r["params"],
+                _acc(r, "train"),
+                _acc(r, "val"),
+                _acc(r, "test"),
+                s.get("precision"),
+                s.get("recall"),
+                s.get("auc"),
+                seed["test_acc"] if seed else None,
+                seed_prc,
+                r["train_time_s"],
+                r["epochs_run"],
+            ]
+        )
+    return format_table(headers, out)
+
+
+def table_2_7(final: dict) -> str:
+    """Held-out final set: each hand's first-layer model and the whole E-BabyNet."""
+    rows = []
+    for name in ("left", "right"):
+        ours = (final.get("per_hand") or {}).get(name, {})
+        seed = TABLE_2_7[name]
+        rows.append(
+            [
+                name,
+                ours.get("precision"),
+                ours.get("recall"),
+                ours.get("auc"),
+                seed["precision"],
+                seed["recall"],
+                seed["auc"],
+            ]
+        )
+    seed = TABLE_2_7["ebabynet"]
+    rows.append(
+        [
+            final["model"],
+            final["precision"],
+            final["recall"],
+            final["auc"],
+            seed["precision"],
+            seed["recall"],
+            seed["auc"],
+        ]
+    )
+    return format_table(["model", "P", "R", "AUC", "seed P", "seed R", "seed AUC"], rows)
+
+
+def parameter_table(params: dict[str, int]) -> str:
+    """Our trainable parameters beside the seed's Tables 2.4 and 2.5."""
+    rows = [
+        [m, n, TABLE_2_4_PARAMS.get(m), TABLE_2_5.get(m, {}).get("params")]
+        for m, n in params.items()
+    ]
+    return format_table(["model", "params", "seed Table 2.4", "seed Table 2.5"], rows)
