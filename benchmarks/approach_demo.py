@@ -4,7 +4,8 @@ The scene is built as the retrieval runs see it (indoor tree in front of the wri
 its start pose). Ground-truth leaves are moved into the arm's base frame; the planning model holds
 the tree's wood within the arm's reach, the Husky and the ground. The nearest healthy leaf with a
 successful plan is executed by `SimArm` on the scene's position actuators, and the end pose is
-compared with the leaf: where the cutter plane sits on the petiole, and how far off its axis.
+compared with the planned cut point (execution accuracy) and with the leaf as it is then (it may
+have been pushed): where the cutter plane sits on the petiole, and how far off its axis.
 
     python -m benchmarks.approach_demo --ee pneumatic --seed 0 --json out/approach_demo.json
 """
@@ -103,8 +104,12 @@ def run(ee: str = "electrical", seed: int = 0, max_tries: int = 30) -> dict:
     arm = SimArm(scene.model, scene.data, scene.names.arm_joints, scene.names.arm_actuators,
                  step=step)
     base_before = scene.T_world_base()[:3, 3].copy()
+    blade_base_before = truth.blade_base.copy()
+    cut_point_world = np.linalg.inv(T_base_world) @ np.append(leaf.cut_point(0.005), 1.0)
     with arm:
         result = arm.follow(plan.trajectory)
+    cutter = scene.data.site_xpos[scene.model.site(scene.names.cutter_site).id]
+    after = scene.leaves.ground_truth(scene.data)[truth.index]
     return {**report, "success": bool(result.completed), "leaf": int(truth.index),
             "plan_time_s": tried[-1][2], "duration_s": round(plan.trajectory.duration, 2),
             "max_tracking_error_rad": round(result.max_tracking_error, 5),
@@ -112,7 +117,12 @@ def run(ee: str = "electrical", seed: int = 0, max_tries: int = 30) -> dict:
                                                         - plan.q_final).max()), 5),
             "base_drift_mm": round(float(np.linalg.norm(scene.T_world_base()[:3, 3]
                                                         - base_before)) * 1e3, 2),
-            "wood_contact_steps": wood_contact_steps, **_cut_geometry(scene, truth.index)}
+            "wood_contact_steps": wood_contact_steps,
+            "cutter_to_planned_cut_mm": round(float(np.linalg.norm(cutter - cut_point_world[:3]))
+                                              * 1e3, 2),
+            "leaf_moved_mm": round(float(np.linalg.norm(after.blade_base - blade_base_before))
+                                   * 1e3, 2),
+            **_cut_geometry(scene, truth.index)}
 
 
 def main(argv: list[str] | None = None) -> int:

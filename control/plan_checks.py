@@ -35,9 +35,14 @@ class PathChecker:
                 None. It is checked as MuJoCo contacts of a copy whose geom margins are half
                 of it (MuJoCo adds the two geoms' margins).
         """
-        self.model, self.spec, self.config = model, spec, config
-        self.data = mujoco.MjData(model)
-        self.clear_model = copy.deepcopy(model)
+        self.spec, self.config = spec, config
+        # The checks judge the real geometry: the end-effector's hull only guides the avoidance.
+        self.model = copy.deepcopy(model)
+        if spec.hull_geom_id >= 0:
+            self.model.geom_contype[spec.hull_geom_id] = 0
+            self.model.geom_conaffinity[spec.hull_geom_id] = 0
+        self.data = mujoco.MjData(self.model)
+        self.clear_model = copy.deepcopy(self.model)
         clearance = config.collision_min_distance if clearance is None else clearance
         self.clear_model.geom_margin[:] = 0.5 * clearance
         self.clear_data = mujoco.MjData(self.clear_model)

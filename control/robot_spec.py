@@ -75,6 +75,7 @@ class RobotSpec:
         q_home: (6,) the model's home keyframe [rad].
         T_flange_opening: (4, 4) opening pose in the flange frame.
         cutter_depth: the cutter plane's position along the opening's z [m].
+        hull_geom_id: the end-effector's hull box, or -1 when the model has none.
     """
 
     joint_names: tuple[str, ...]
@@ -93,6 +94,7 @@ class RobotSpec:
     q_home: np.ndarray
     T_flange_opening: np.ndarray
     cutter_depth: float
+    hull_geom_id: int = -1
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel, prefix: str = "", ee_prefix: str = "") -> RobotSpec:
@@ -130,6 +132,8 @@ class RobotSpec:
             a_max=_numeric(model, prefix + "max_joint_acceleration"),
             q_home=np.array(model.key_qpos[home]) if home >= 0 else np.array(model.qpos0),
             T_flange_opening=T_flange_opening, cutter_depth=float(T_opening_cutter[2, 3]),
+            hull_geom_id=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, ee_prefix + "hull")
+            if ee_prefix else -1,
         )
 
     @property
