@@ -27,7 +27,6 @@ The reason returned is that of the try that got furthest (offset IK, line, trans
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Iterator
 from dataclasses import replace
 from typing import Any
@@ -36,13 +35,13 @@ import mujoco
 import numpy as np
 
 from control.ik import IkResult, OpeningIk
-from control.interfaces import JointTrajectory
 from control.leaf_target import LeafTarget, approach_frames, rotation_angle
 from control.plan_checks import PathChecker
 from control.plan_config import PlanConfig, PlanFailure
 from control.plan_result import ApproachPlan
 from control.robot_spec import RobotSpec
-from control.trajectory import concatenate, decimate, time_parameterize
+from control.trajectory import concatenate, time_parameterize
+from control.transit import Transits, unwrap_near
 from control.workspace import ReachabilityMap
 
 __all__ = ["ApproachPlan", "ApproachPlanner", "LeafTarget", "PlanConfig", "PlanFailure",
@@ -68,6 +67,7 @@ class ApproachPlanner:
         self.checker = PathChecker(model, spec, self.config)
         self.workspace = workspace or ReachabilityMap.build(model, spec)
         self._continuous = np.isinf(self.ik.upper)
+        self.transit = Transits(self.ik, self.checker, spec, self.config)
 
     def plan(self, q_start: np.ndarray, leaf: LeafTarget) -> ApproachPlan:
         """Plans from `q_start` [rad] to enclose `leaf`; a failed plan is returned, not raised.
@@ -128,7 +128,7 @@ class ApproachPlanner:
                 failures.append(_failed(line, ("offset pose: ", "approach: ")[stage - 1],
                                         targets, stage))
                 continue
-            transit = self._direct_transit(q_start, line.path[0], T_offset)
+            transit = self.transit.direct(q_start, line.path[0], T_offset)
             if transit is None:  # joint lines blocked: a collision-avoiding move, later
                 blocked.append(line)
                 continue
@@ -138,7 +138,7 @@ class ApproachPlanner:
         # shortest moves first: they are the cheapest and the least likely to get stuck
         blocked.sort(key=lambda line: float(np.max(np.abs(line.path[0] - q_start))))
         for line in blocked:
-            transit = self._avoiding_transit(q_start, line.path[0])
+            transit = self.transit.avoiding(q_start, line.path[0])
             plan = self._checked(transit, line, targets, failures)
             if plan is not None:
                 return plan
@@ -174,7 +174,7 @@ class ApproachPlanner:
             yield 1, first
         for seed in self.workspace.seeds(T_offset, cfg.seed_count):
             offset = ik.reach(seed, T_offset, cfg.seed_iterations)
-            q_offset = _unwrap_near(offset.path[-1], q_start, self._continuous)
+            q_offset = unwrap_near(offset.path[-1], q_start, self._continuous)
             if offset.converged and _is_new(q_offset, offsets):
                 offsets.append(q_offset)
                 line = ik.follow_line(q_offset, T_offset, T_final)
@@ -182,7 +182,7 @@ class ApproachPlanner:
                 yield 2, line
         for seed in self.workspace.seeds(T_final, cfg.seed_count):
             final = ik.reach(seed, T_final, cfg.seed_iterations)
-            q_final = _unwrap_near(final.path[-1], q_start, self._continuous)
+            q_final = unwrap_near(final.path[-1], q_start, self._continuous)
             if final.converged and _is_new(q_final, finals):
                 finals.append(q_final)
                 back = _reversed(ik.follow_line(q_final, T_final, T_offset), final)
@@ -190,55 +190,9 @@ class ApproachPlanner:
                 # it with the offset-pose failures, not as a deviation of a reachable approach.
                 yield (2 if back.converged else 1), back
 
-    def _direct_transit(self, q_start: np.ndarray, q_offset: np.ndarray,
-                        T_offset: np.ndarray) -> IkResult | None:
-        """The joint-space line to q_offset, or two lines through a via pose, if one is clear.
-
-        Returns None when all are blocked, and a COLLISION result when q_offset itself is not
-        clear. Via poses: the arm folded as at home, at the start's or the goal's joint_1.
-        """
-        checker = self.checker
-        if not checker.collision_free(q_offset, clearance=True):
-            return IkResult([q_offset], PlanFailure.COLLISION, checker.last_contact)
-        if checker.segment_free(q_start, q_offset):
-            return IkResult([q_start, q_offset], segments=True)
-        for vias in self._vias(q_start, q_offset, T_offset):
-            path = [q_start, *vias, q_offset]
-            if all(checker.segment_free(a, b) for a, b in zip(path[:-1], path[1:], strict=True)):
-                return IkResult(path, segments=True)
-        return None
-
-    def _vias(self, q_start: np.ndarray, q_offset: np.ndarray,
-              T_offset: np.ndarray) -> Iterator[list[np.ndarray]]:
-        """Via sequences to try, cheapest first.
-
-        The arm folded as at home at the start's or the goal's joint_1 (retract, swing, extend),
-        then the same ending with a straight retreat of the opening along the leaf's axis from
-        the offset pose (the corridor the leaf's tip points out of the canopy along).
-        """
-        folded = []
-        for joint_1 in (q_start[0], q_offset[0]):
-            q_via = _unwrap_near(self.spec.q_home, q_start, self._continuous)
-            q_via[0] = joint_1
-            folded.append(q_via)
-        yield from ([folded[0]], [folded[1]])
-        T_retreat = T_offset.copy()
-        T_retreat[:3, 3] -= self.config.retreat * T_offset[:3, 2]
-        retreat = self.ik.reach(q_offset, T_retreat, self.config.seed_iterations)
-        if retreat.converged:
-            q_retreat = retreat.path[-1]
-            yield from ([q_retreat], [folded[0], q_retreat], [folded[1], q_retreat])
-
-    def _avoiding_transit(self, q_start: np.ndarray, q_offset: np.ndarray) -> IkResult:
-        """A joint move bent by the collision limits (decimated to smooth waypoints)."""
-        moved = self.ik.move_joints(q_start, q_offset, self.config.max_transit_iterations)
-        if moved.converged:
-            moved.path = list(decimate(np.array(moved.path), self.config.transit_spacing))
-        return moved
-
     def _timed(self, transit: IkResult, line: IkResult, targets: dict) -> ApproachPlan:
         cfg, spec = self.config, self.spec
-        first = self._time_transit(transit)
+        first = self.transit.timed(transit)
         second = time_parameterize(np.array(line.path), spec.v_max, spec.a_max, cfg.control_dt,
                                    s=np.array(line.arc), s_dot_max=cfg.approach_speed,
                                    grid_step=0.002)
@@ -256,16 +210,6 @@ class ApproachPlanner:
             line_deviation=deviation, transit_duration=first.duration,
             approach_duration=second.duration, stage=5, **common,
         )
-
-
-    def _time_transit(self, transit: IkResult) -> JointTrajectory:
-        spec, dt = self.spec, self.config.control_dt
-        path = np.array(transit.path)
-        if not transit.segments:
-            return time_parameterize(path, spec.v_max, spec.a_max, dt, grid_step=0.02)
-        legs = [time_parameterize(path[i : i + 2], spec.v_max, spec.a_max, dt)
-                for i in range(len(path) - 1)]
-        return functools.reduce(concatenate, legs)
 
 
 def _reversed(line: IkResult, final: IkResult) -> IkResult:
@@ -287,12 +231,6 @@ def _failed(result: IkResult, prefix: str, targets: dict, stage: int, **extra) -
 def _is_new(q: np.ndarray, seen: list[np.ndarray], tolerance: float = 1e-3) -> bool:
     """True when q differs from every configuration in `seen` by more than `tolerance` [rad]."""
     return all(np.max(np.abs(q - other)) > tolerance for other in seen)
-
-
-def _unwrap_near(q: np.ndarray, q_ref: np.ndarray, continuous: np.ndarray) -> np.ndarray:
-    """Shifts continuous joints by whole turns to lie within pi of q_ref [rad]."""
-    turns = np.round((q_ref - q) / (2.0 * np.pi))
-    return np.where(continuous, q + 2.0 * np.pi * turns, q)
 
 
 def plan_approach(model: mujoco.MjModel, spec: RobotSpec, q_start: np.ndarray, leaf: LeafTarget,
