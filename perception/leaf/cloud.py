@@ -12,11 +12,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
-from perception.leaf.blade import fit_blade, leaf_filter
+from perception.leaf.blade import fit_blades, leaf_filter
 from perception.leaf.config import DetectorConfig
 from perception.leaf.pose import BladeFit
-from perception.leaf.segment import dbscan
+from perception.leaf.segment import cluster_spreads, dbscan
 from perception.leaf.stages import (
+    ClusterEdges,
     check_cloud,
     color_classes,
     distance_mask,
@@ -25,7 +26,7 @@ from perception.leaf.stages import (
     voxel_downsample,
 )
 from perception.leaf.types import LeafDetection, sort_nearest_first
-from perception.leaf.whorl import Part, split_cluster
+from perception.leaf.whorl import Part, one_surface, split_cluster
 
 # Filters a merged whorl fails; a cluster with too few points is not split.
 SPLIT_R = None
@@ -105,49 +106,55 @@ def detect_leaves_traced(
 
 def _leaves(pts, graph, labels, off_color, wood, config) -> list[LeafDetection]:
     """Fits every cluster, splits merged whorls, keeps what passes the leaf filters."""
+    n_clusters = int(labels.max(initial=-1)) + 1
     order = np.argsort(labels, kind="stable")
-    bounds = np.searchsorted(labels[order], np.arange(int(labels.max(initial=-1)) + 2))
+    bounds = np.searchsorted(labels[order], np.arange(n_clusters + 1))
+    spread = cluster_spreads(pts, labels, n_clusters) if n_clusters else np.zeros((0, 3))
+    # Clusters far shorter or narrower than any leaf (petioles, twigs, slivers) are not fitted.
+    small = (4 * spread[:, 0] < 0.6 * config.length[0]) | (4 * spread[:, 1] < 0.6 * config.width[0])
+    ids = np.flatnonzero((np.diff(bounds) >= config.min_cluster_points) & ~small)
+    remap = np.full(n_clusters + 1, -1)
+    remap[ids] = np.arange(len(ids))
+    chosen = remap[labels] >= 0
+    fits = fit_blades(pts[chosen], remap[labels[chosen]], len(ids), config, wood=wood)
+    edges = ClusterEdges(graph, labels, n_clusters) if config.split_radius <= config.eps else None
     out: list[LeafDetection] = []
-    for k in range(len(bounds) - 1):
+    for k, fit in zip(ids, fits, strict=True):
         members = order[bounds[k]:bounds[k + 1]]
-        if len(members) < config.min_cluster_points:
-            continue
         cluster = pts[members]
-        fit = fit_blade(cluster, config, wood=wood)
         whole = fit if fit is not None and not leaf_filter(fit, config) else None
-        if not config.split_whorls or (whole is not None and _one_surface(whole, config)):
+        if not config.split_whorls or (whole is not None and one_surface(whole, config)):
             parts = [Part(whole, np.arange(len(cluster)))] if whole is not None else []
         else:
-            sub = graph.subgraph(labels == k) if config.split_radius <= config.eps else None
+            sub = edges.subgraph(k, members) if edges is not None else None
             parts = split_cluster(cluster, whole, config, sub, wood)
         for part in parts:
             split = len(part.index) < len(cluster)
-            out += _accept(part.fit, cluster[part.index], off_color, config, split)
+            out += _accept(part.fit, cluster[part.index], off_color, wood, config, split)
     return out
 
 
-def _one_surface(fit: BladeFit, config: DetectorConfig) -> bool:
-    """True when a leaf-shaped cluster lies on one smooth surface, so it is not split.
+def _discoloured_share(fit: BladeFit, off_color: np.ndarray, wood: cKDTree | None) -> float:
+    """Discoloured points inside the blade's box per blade point [-].
 
-    The allowance grows with the D435i's axial noise, σ_z ∝ z², beyond 0.4 m.
+    Args:
+        fit: the blade.
+        off_color: (M, 3) points of discoloured (yellow, brown) colour [m].
+        wood: their KD-tree, to look only near the blade.
     """
-    depth = float(fit.position[2])
-    return fit.residual <= config.split_residual * max(1.0, (depth / 0.4) ** 2)
-
-
-def _discoloured_share(fit: BladeFit, off_color: np.ndarray) -> float:
-    """Discoloured points inside the blade's box per blade point [-]."""
-    if len(off_color) == 0:
+    if wood is None or len(off_color) == 0:
         return 0.0
-    local = (off_color - fit.position) @ fit.rotation
     half = np.array([fit.dimensions[0], fit.dimensions[1], max(fit.dimensions[2], 0.01)]) / 2
-    inside = np.all(np.abs(local) <= half, axis=1)
-    return float(inside.sum()) / max(fit.n_points, 1)
+    near = wood.query_ball_point(fit.position, float(np.linalg.norm(half)))
+    if not near:
+        return 0.0
+    local = (off_color[near] - fit.position) @ fit.rotation
+    return float(np.all(np.abs(local) <= half, axis=1).sum()) / max(fit.n_points, 1)
 
 
-def _accept(fit: BladeFit, part, off_color, config, split: bool) -> list[LeafDetection]:
+def _accept(fit: BladeFit, part, off_color, wood, config, split: bool) -> list[LeafDetection]:
     """The detection of a blade that passed the filters, unless its box is discoloured."""
-    if _discoloured_share(fit, off_color) > config.max_discoloured_share:
+    if _discoloured_share(fit, off_color, wood) > config.max_discoloured_share:
         return []
     return [LeafDetection(position=fit.position, rotation=fit.rotation,
                           dimensions=fit.dimensions, stem=fit.stem, tip=fit.tip,

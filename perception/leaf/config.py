@@ -74,7 +74,8 @@ class DetectorConfig:
         split_residual: a cluster that passes the leaf filters is only split when its points
             lie farther than this (RMS) from one quadratic surface [m]; scaled by (z / 0.4 m)²
             beyond 0.4 m, as the sensor noise.
-        split_radius: neighbour radius of the splitter's normals, searched per cluster [m].
+        split_radius: neighbour radius of the splitter's normals [m]; at most `eps` reuses the
+            DBSCAN graph, a larger one searches each cluster again.
         split_angle: largest normal change between neighbours inside one leaf [deg].
         split_variation: points whose surface variation λ0 / Σλ exceeds this many times the
             cluster's median (a crease, a contact) do not join regions [-].
@@ -112,7 +113,7 @@ class DetectorConfig:
     min_fill: float = 0.42
     split_whorls: bool = True
     split_residual: float = 0.0016
-    split_radius: float = 0.009
+    split_radius: float = 0.006
     split_angle: float = 12.0
     split_variation: float = 3.0
     split_levels: int = 3
@@ -172,9 +173,11 @@ class DetectorConfig:
 DISTANCE_PRESETS: tuple[tuple[float, dict[str, object]], ...] = (
     (0.5, {}),
     (1.0, {"max_distance": 1.4, "voxel_size": 0.004, "eps": 0.009, "outlier_radius": 0.009,
-           "min_points": 5, "min_cluster_points": 25, "max_thickness": 0.06}),
+           "split_radius": 0.009, "min_points": 5, "min_cluster_points": 25,
+           "max_thickness": 0.06}),
     (math.inf, {"max_distance": 2.1, "voxel_size": 0.0, "eps": 0.016, "outlier_radius": 0.016,
-                "min_points": 4, "min_cluster_points": 15, "max_thickness": 0.09}),
+                "split_radius": 0.016, "min_points": 4, "min_cluster_points": 15,
+                "max_thickness": 0.09}),
 )
 
 

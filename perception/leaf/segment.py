@@ -58,6 +58,32 @@ def dbscan(graph: NeighbourGraph, eps: float, min_points: int) -> np.ndarray:
     return _renumber(labels)
 
 
+def cluster_spreads(points: np.ndarray, labels: np.ndarray, n_clusters: int) -> np.ndarray:
+    """Standard deviations of every cluster along its principal axes, in one pass.
+
+    Args:
+        points: (N, 3) points [m].
+        labels: (N,) cluster id per point, -1 for noise.
+        n_clusters: number of clusters K.
+
+    Returns:
+        (K, 3) σ1 >= σ2 >= σ3 per cluster [m]; a blade of length L and width W has σ1 ≈ L/4
+        and σ2 ≈ W/4.
+    """
+    use = labels >= 0
+    lab, pts = labels[use], points[use] - points[use].mean(axis=0)
+    count = np.maximum(np.bincount(lab, minlength=n_clusters), 1).astype(float)
+    mean = np.column_stack([np.bincount(lab, pts[:, k], n_clusters) for k in range(3)])
+    mean /= count[:, None]
+    cov = np.empty((n_clusters, 3, 3))
+    for a in range(3):
+        for b in range(a, 3):
+            cov[:, a, b] = np.bincount(lab, pts[:, a] * pts[:, b], n_clusters) / count
+            cov[:, a, b] -= mean[:, a] * mean[:, b]
+            cov[:, b, a] = cov[:, a, b]
+    return np.sqrt(np.clip(np.linalg.eigvalsh(cov)[:, ::-1], 0.0, None))
+
+
 def normals(points: np.ndarray, graph: NeighbourGraph) -> tuple[np.ndarray, np.ndarray]:
     """Point normals and surface variation from each point's graph neighbourhood.
 

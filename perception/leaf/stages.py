@@ -144,6 +144,29 @@ class NeighbourGraph:
         return NeighbourGraph(new_id[self.pairs[mask]], self.length[mask], int(keep.sum()))
 
 
+class ClusterEdges:
+    """The edges of a graph grouped by cluster, to take any cluster's subgraph in O(its size).
+
+    Args:
+        graph: the graph.
+        labels: (N,) cluster of each point, -1 for noise.
+        n_clusters: number of clusters.
+    """
+
+    def __init__(self, graph: NeighbourGraph, labels: np.ndarray, n_clusters: int):
+        a, b = labels[graph.pairs[:, 0]], labels[graph.pairs[:, 1]]
+        own = np.where(a == b, a, -1)
+        self.graph = graph
+        self.order = np.argsort(own, kind="stable")
+        self.bounds = np.searchsorted(own[self.order], np.arange(n_clusters + 1))
+
+    def subgraph(self, k: int, members: np.ndarray) -> NeighbourGraph:
+        """The graph of cluster k, renumbered by position in `members` (sorted point ids)."""
+        edges = self.order[self.bounds[k]:self.bounds[k + 1]]
+        pairs = np.searchsorted(members, self.graph.pairs[edges])
+        return NeighbourGraph(pairs, self.graph.length[edges], len(members))
+
+
 def radius_graph(points: np.ndarray, radius: float) -> NeighbourGraph:
     """Builds the radius graph with one KD-tree search.
 

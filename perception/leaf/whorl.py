@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from perception.leaf.blade import fit_blade, leaf_filter
+from perception.leaf.blade import fit_blades, leaf_filter
 from perception.leaf.config import DetectorConfig
 from perception.leaf.pose import BladeFit
 from perception.leaf.segment import SurfaceGraph
@@ -53,6 +53,15 @@ def distinct(a: BladeFit, b: BladeFit) -> bool:
     return _angle(turn, a.rotation[:, 0]) > _FOLD_AXIS
 
 
+def one_surface(fit: BladeFit, config: DetectorConfig) -> bool:
+    """True when a leaf-shaped set of points lies on one smooth surface: it is not split.
+
+    The allowance `split_residual` grows with the D435i's axial noise, σ_z ∝ z², beyond 0.4 m.
+    """
+    depth = float(fit.position[2])
+    return fit.residual <= config.split_residual * max(1.0, (depth / 0.4) ** 2)
+
+
 class _Splitter:
     """One cluster's graph, normals and hub, shared by every level of the split."""
 
@@ -65,10 +74,18 @@ class _Splitter:
 
     def fit(self, index: np.ndarray) -> BladeFit | None:
         """The blade of cluster points `index` if it passes the leaf filters, else None."""
-        if len(index) < self.config.min_cluster_points:
-            return None
-        fit = fit_blade(self.cluster[index], self.config, hub=self.hub, wood=self.wood)
-        return fit if fit is not None and not leaf_filter(fit, self.config) else None
+        return self.fit_many([index])[0]
+
+    def fit_many(self, indices: list[np.ndarray]) -> list[BladeFit | None]:
+        """`fit` of several point sets in one batch."""
+        sizes = np.array([len(i) for i in indices])
+        labels = np.repeat(np.arange(len(indices)), sizes)
+        hubs = np.repeat(self.hub[None], len(indices), axis=0)
+        fits = fit_blades(self.cluster[np.concatenate(indices)], labels, len(indices),
+                          self.config, hubs, self.wood)
+        return [fit if fit is not None and n >= self.config.min_cluster_points
+                and not leaf_filter(fit, self.config) else None
+                for fit, n in zip(fits, sizes, strict=True)]
 
     def regions(self, index: np.ndarray, level: int) -> list[np.ndarray]:
         """Region growing on the points `index` at a smoothness level (0 loosest)."""
@@ -98,8 +115,8 @@ class _Splitter:
                 return []
             return self.split(regions[0] if regions else index, level + 1)
         out: list[Part] = []
-        for region in regions:
-            out += self.leaves(region, self.fit(region), level + 1)
+        for region, fit in zip(regions, self.fit_many(regions), strict=True):
+            out += self.leaves(region, fit, level + 1)
         return self.merge(out)
 
     def _distinct_parts(self, parts: list[Part], n_points: int) -> bool:

@@ -1,0 +1,166 @@
+"""Times `detect_leaves` on 848 × 480 twin clouds on one core, stage by stage.
+
+Also times the same frames through the published order (Open3D: outlier removal on the full
+cloud, then the cut, then DBSCAN) and reports the ratio, and how the time grows with the number
+of points (random subsets of each cloud). The seed: 5.6 s mean on an i7-10710U.
+
+    python -m benchmarks.perception_speed --frames 8 --json out/perception_speed.json
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"  # one core, Open3D and BLAS included; set before they load
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import platform  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from perception.leaf import DetectorConfig, detect_leaves_traced  # noqa: E402
+from perception.leaf.published import detect_leaves_published  # noqa: E402
+
+STAGES = ("cut", "voxel", "color", "neighbours", "outliers", "dbscan", "fit", "sort")
+SEED_SECONDS = 5.6
+
+
+def frames(n_frames: int, seed: int) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    """(points, colors, distance) of twin views, half indoors and half in the field."""
+    from benchmarks.perception_eval import BANDS, twin_views
+
+    out = []
+    for setting, count in (("indoor", (n_frames + 1) // 2), ("field", n_frames // 2)):
+        for view in twin_views(setting, count, seed, BANDS[setting]):
+            out.append((view.points, view.colors, view.distance))
+    return out
+
+
+def time_detector(clouds, config: DetectorConfig, repeats: int) -> dict:
+    """Median seconds per frame and per stage; each frame's best of `repeats` runs."""
+    totals, stages, points = [], {s: [] for s in STAGES}, []
+    for pts, rgb, _ in clouds:
+        best = None
+        for _ in range(repeats):
+            start = time.perf_counter()
+            trace = detect_leaves_traced(pts, rgb, config)
+            elapsed = time.perf_counter() - start
+            if best is None or elapsed < best[0]:
+                best = (elapsed, trace)
+        totals.append(best[0])
+        for stage in STAGES:
+            stages[stage].append(best[1].seconds.get(stage, 0.0))
+        points.append(best[1].counts.get("cut", 0))
+    return {"median_seconds": float(np.median(totals)), "mean_seconds": float(np.mean(totals)),
+            "max_seconds": float(np.max(totals)), "points_in": int(np.median([len(c[0]) for c in
+                                                                             clouds])),
+            "points_after_cut": int(np.median(points)),
+            "stage_median_seconds": {s: float(np.median(v)) for s, v in stages.items()}}
+
+
+def time_published(clouds, config: DetectorConfig) -> dict:
+    """Median seconds per frame of the published order, and per stage."""
+    totals, stages = [], {}
+    for pts, rgb, _ in clouds:
+        seconds: dict[str, float] = {}
+        start = time.perf_counter()
+        detect_leaves_published(pts, rgb, config, seconds)
+        totals.append(time.perf_counter() - start)
+        for k, v in seconds.items():
+            stages.setdefault(k, []).append(v)
+    return {"median_seconds": float(np.median(totals)), "mean_seconds": float(np.mean(totals)),
+            "stage_median_seconds": {k: float(np.median(v)) for k, v in stages.items()}}
+
+
+def growth(clouds, config: DetectorConfig, shares=(0.125, 0.25, 0.5, 1.0), seed: int = 0):
+    """Median time against the number of input points, over random subsets of each cloud."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for share in shares:
+        subsets = []
+        for pts, rgb, d in clouds:
+            keep = np.sort(rng.choice(len(pts), int(share * len(pts)), replace=False))
+            subsets.append((pts[keep], rgb[keep], d))
+        result = time_detector(subsets, config, repeats=1)
+        rows.append({"share": share, "points_in": result["points_in"],
+                     "median_seconds": result["median_seconds"]})
+    n = np.log([r["points_in"] for r in rows])
+    t = np.log([r["median_seconds"] for r in rows])
+    exponent = float(np.polyfit(n, t, 1)[0]) if len(rows) > 1 else float("nan")
+    return {"rows": rows, "exponent": exponent}
+
+
+def run(n_frames: int, seed: int, repeats: int, published_frames: int) -> dict:
+    """The benchmark: results dict (see the module docstring)."""
+    clouds = frames(n_frames, seed)
+    config = DetectorConfig()
+    detect_leaves_traced(*clouds[0][:2], config)  # warm caches and imports
+    fast = time_detector(clouds, config, repeats)
+    few = clouds[:published_frames]
+    fast_few = time_detector(few, config, repeats=1)
+    fast_one = time_detector(few[:1], config, repeats=1)
+    same_voxels = time_published(few, config)
+    seed_exact = time_published(few[:1], config.with_(voxel_size=0.0))
+    return {
+        "machine": {"processor": platform.processor() or platform.machine(),
+                    "python": platform.python_version(), "threads": 1},
+        "frames": len(clouds), "resolution": [848, 480], "detector": fast,
+        "growth": growth(clouds, config, seed=seed),
+        "published_same_voxels": {**same_voxels, "frames": len(few),
+                                  "ratio": same_voxels["median_seconds"]
+                                  / fast_few["median_seconds"]},
+        "published_no_downsampling": {**seed_exact, "frames": 1,
+                                      "ratio": seed_exact["median_seconds"]
+                                      / fast_one["median_seconds"]},
+        "seed_mean_seconds": SEED_SECONDS,
+    }
+
+
+def format_report(result: dict) -> str:
+    """The benchmark as text."""
+    det = result["detector"]
+    lines = [
+        f"detect_leaves on {result['frames']} twin frames (848 x 480, one thread, "
+        f"{result['machine']['processor']}): median {1000 * det['median_seconds']:.1f} ms, "
+        f"mean {1000 * det['mean_seconds']:.1f} ms, max {1000 * det['max_seconds']:.1f} ms "
+        f"(seed: {result['seed_mean_seconds']:.1f} s mean)",
+        f"points in {det['points_in']}, after the cut {det['points_after_cut']} (medians)",
+        "stage medians [ms]: " + ", ".join(
+            f"{k} {1000 * v:.1f}" for k, v in det["stage_median_seconds"].items()),
+        "growth with the number of points: " + ", ".join(
+            f"{r['points_in']} pts {1000 * r['median_seconds']:.1f} ms"
+            for r in result["growth"]["rows"])
+        + f"; time ~ N^{result['growth']['exponent']:.2f}",
+    ]
+    for key, label in (("published_same_voxels", "published order, same voxels"),
+                       ("published_no_downsampling", "published order, no downsampling")):
+        pub = result[key]
+        stages = ", ".join(f"{k} {1000 * v:.0f}" for k, v in pub["stage_median_seconds"].items())
+        lines.append(f"{label} ({pub['frames']} frames): median "
+                     f"{1000 * pub['median_seconds']:.0f} ms = {pub['ratio']:.1f} x "
+                     f"detect_leaves [ms: {stages}]")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=8)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--published-frames", type=int, default=3)
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args(argv)
+    result = run(args.frames, args.seed, args.repeats, args.published_frames)
+    print(format_report(result))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
