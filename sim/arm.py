@@ -1,19 +1,6 @@
 """The twin's arm driver: follows joint trajectories with the arm's MuJoCo position actuators.
 
-Named poses (Kinova angle convention) [rad]:
-- `home`: Kinova's home position, the arm model's keyframe.
-- `stow`: folded over the base for driving: joints 1 and 6 as at home, the upper arm leaning back
-  over the base (joint_2 3.38), the forearm folded onto it (joint_3 0.61, 0.27 rad off its limit)
-  and the wrist tucked in; the lowest-profile configuration of an 8 000-sample search over
-  joints 2-5 (score: largest horizontal radius of the robot's collision geoms plus half their
-  height) that keeps 12 mm clearance with either end-effector (their planning hulls included).
-- `field_right`: the wrist camera looks level toward the robot's right (-y of the Husky and of
-  the arm base, mounted without rotation), upright, so that a row's canopy beside the robot fills
-  the image as it drives. The scene's definition in `sim.poses` (an optimisation of the camera's
-  pose at (0.42, -0.5, 0.9) m in the Husky frame) is the one used; the fallback below, used only
-  without it, is an IK of the camera frame from home turned 64 deg on joint_1 (camera 0.65 m
-  above the arm base, 20 mm clear with both end-effectors).
-Poses in `sim.poses.ARM_POSES` take precedence, so the scene and the driver agree on every name.
+Its named poses are the project's one set, `sim.poses.ARM_POSES`.
 """
 
 from __future__ import annotations
@@ -25,29 +12,14 @@ import mujoco
 import numpy as np
 
 from control.interfaces import FollowResult, JointTrajectory
+from sim.poses import arm_pose
 
-NAMED_POSES: dict[str, tuple[float, ...]] = {
-    "home": (4.8046852, 2.92482, 1.002, 4.2031852, 1.4458, 1.3233),
-    "stow": (4.8047, 3.3752, 0.6061, 3.7221, 5.6615, 1.3233),
-    "field_right": (5.8539, 1.6552, 0.4316, 3.6601, 1.2065, 1.2812),
-}
 DEFAULT_JOINTS = tuple(f"arm/joint_{i}" for i in range(1, 7))
 
 
-def _poses() -> dict[str, tuple[float, ...]]:
-    try:
-        from sim.poses import ARM_POSES
-    except ImportError:
-        return dict(NAMED_POSES)
-    return {**NAMED_POSES, **ARM_POSES}
-
-
 def named_pose(name: str) -> np.ndarray:
-    """Returns (6,) joint angles of 'home', 'stow', 'field_right' (or a scene pose) [rad]."""
-    poses = _poses()
-    if name not in poses:
-        raise ValueError(f"unknown arm pose {name!r}; choose one of {tuple(poses)}")
-    return np.array(poses[name], dtype=float)
+    """Returns (6,) joint angles of a named pose (see `sim.poses`) [rad]."""
+    return arm_pose(name)
 
 
 class SimArm:
