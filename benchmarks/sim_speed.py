@@ -29,12 +29,52 @@ def build_time(setting: str, seed: int, repeats: int) -> tuple[float, object]:
     return float(np.median(times)), scene
 
 
-def canopy_sweep_targets(scene, t: np.ndarray) -> np.ndarray:
-    """Returns (T, 6) joint targets [rad] that swing the arm's wrist through the canopy ahead."""
-    q0 = scene.data.qpos[scene.arm_qpos_index].copy()
-    phase = 2 * np.pi * t[:, None] / 4.0  # one sweep every 4 s
-    amplitude = np.array([0.35, 0.25, 0.25, 0.3, 0.3, 0.3])
-    return q0 + amplitude * np.sin(phase + np.arange(6))
+def canopy_sweep_targets(scene, t: np.ndarray, period: float = 4.0) -> np.ndarray:
+    """Returns (T, 6) joint targets [rad] driving the end-effector into the canopy and back.
+
+    The opening travels from its start toward the centroid of the leaves within reach and back
+    once per `period` [s], weaving sideways by 0.1 m; joint targets come from a damped
+    least-squares IK on the opening's position, solved on a copy of the state before timing.
+    """
+    import mujoco
+
+    model = scene.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = scene.data.qpos
+    mujoco.mj_forward(model, data)
+    site = model.site(scene.names.opening_site).id
+    dofs = np.array([model.jnt_dofadr[model.joint(n).id] for n in scene.names.arm_joints])
+    start = data.site_xpos[site].copy()
+    centers, *_ = scene.leaves.poses(data)
+    goal = centers[scene.dynamic].mean(axis=0) if scene.dynamic.any() else start
+    side = np.cross(goal - start, [0.0, 0.0, 1.0])
+    side /= max(np.linalg.norm(side), 1e-9)
+    waypoints = np.arange(0.0, t[-1] + 0.02, 0.02)
+    q = data.qpos[scene.arm_qpos_index].copy()
+    path = []
+    for tw in waypoints:
+        depth = 0.5 - 0.5 * np.cos(2 * np.pi * tw / period)
+        target = start + depth * (goal - start) + 0.1 * np.sin(4 * np.pi * tw / period) * side
+        q = _ik_position(model, data, scene.arm_qpos_index, dofs, site, target, q)
+        path.append(q.copy())
+    path = np.array(path)
+    return np.column_stack([np.interp(t, waypoints, path[:, j]) for j in range(6)])
+
+
+def _ik_position(model, data, qpos_index, dofs, site, target, q, iterations=8, damping=0.05):
+    """Moves the arm joints so the site approaches `target` [m]; returns the joints [rad]."""
+    import mujoco
+
+    jac = np.zeros((3, model.nv))
+    for _ in range(iterations):
+        data.qpos[qpos_index] = q
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        error = target - data.site_xpos[site]
+        mujoco.mj_jacSite(model, data, jac, None, site)
+        J = jac[:, dofs]
+        q = q + J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(3), error)
+    return q
 
 
 def physics_speed(scene, seconds: float, chunk: int = 100) -> dict[str, float]:

@@ -75,53 +75,81 @@ def apply_depth_noise(
     Returns:
         (H, W) float32 depth [m], 0 where the camera returns nothing.
     """
+    out = np.array(depth, dtype=np.float32)
     if not noise.enabled:
-        return depth.astype(np.float32, copy=True)
+        return out
     fx = float(K[0, 0])
-    out = _lateral_jitter(depth, noise.lateral_std, rng)
-    out = _edge_artifacts(out, noise, rng)
-    valid = out > 0
-    out[valid] += rng.standard_normal(int(valid.sum())) * noise.axial_std(out[valid], fx)
-    out[out > noise.max_range] = 0.0
+    out = _lateral_jitter(out, noise.lateral_std, rng)
+    _edge_artifacts(out, noise, rng)
+    valid = np.flatnonzero(out > 0)
+    flat = out.reshape(-1)
+    z = flat[valid]
+    flat[valid] = z + rng.standard_normal(len(valid), dtype=np.float32) * noise.axial_std(z, fx)
+    flat[flat > noise.max_range] = 0.0
     # Below the minimum depth the stereo match fails and the camera flickers at false far depths.
-    too_close = valid & (out > 0) & (out < noise.resolved_min_depth(fx))
+    too_close = np.flatnonzero((flat > 0) & (flat < noise.resolved_min_depth(fx)))
     low, high = noise.false_depth_range
-    out[too_close] = rng.uniform(low, high, int(too_close.sum()))
-    return out.astype(np.float32, copy=False)
+    flat[too_close] = rng.uniform(low, high, len(too_close))
+    return out
 
 
 def _lateral_jitter(depth: np.ndarray, std_px: float, rng: np.random.Generator) -> np.ndarray:
-    """Samples each pixel from a neighbour displaced by rounded Gaussian jitter [px]."""
+    """Samples pixels from neighbours displaced by Gaussian jitter rounded to whole pixels.
+
+    Rounded N(0, std) is +-1 with probability P(|x| > 0.5) and +-2 or more almost never for
+    std <= 0.5 px, so only that share of pixels is drawn and moved, along each axis in turn.
+    """
     if std_px <= 0:
-        return depth.astype(np.float64, copy=True)
+        return depth
     h, w = depth.shape
-    rows = np.arange(h)[:, None] + np.rint(rng.normal(0.0, std_px, (h, w))).astype(int)
-    cols = np.arange(w)[None, :] + np.rint(rng.normal(0.0, std_px, (h, w))).astype(int)
-    return depth[np.clip(rows, 0, h - 1), np.clip(cols, 0, w - 1)].astype(np.float64)
+    share = _rounded_gaussian_nonzero(std_px)
+    out = depth.reshape(-1).copy()
+    source = np.arange(h * w)
+    for stride, size in ((w, h), (1, w)):
+        moved = rng.integers(0, h * w, rng.binomial(h * w, share))
+        step = rng.integers(0, 2, len(moved)) * 2 - 1
+        coordinate = (moved // stride) % size
+        inside = (coordinate + step >= 0) & (coordinate + step < size)
+        source[moved[inside]] += step[inside] * stride
+    out[:] = depth.reshape(-1)[source]
+    return out.reshape(h, w)
 
 
-def _edge_artifacts(depth: np.ndarray, noise: D435iNoise, rng: np.random.Generator) -> np.ndarray:
-    """Turns far-side edge pixels into holes or flying pixels."""
+def _rounded_gaussian_nonzero(std_px: float) -> float:
+    """Probability that N(0, std_px) rounds to a non-zero pixel offset."""
+    from math import erf, sqrt
+
+    return 1.0 - erf(0.5 / (std_px * sqrt(2.0)))
+
+
+def _edge_artifacts(depth: np.ndarray, noise: D435iNoise, rng: np.random.Generator) -> None:
+    """Turns far-side depth-edge pixels into holes or flying pixels, in place."""
     near, far = _neighbour_extremes(depth)
-    jump = (far - near) > noise.edge_threshold * np.maximum(near, 1e-6)
-    far_side = jump & (depth >= far - 1e-9) & (near > 0)
-    draw = rng.random(depth.shape)
-    holes = far_side & (draw < noise.hole_probability)
-    flying = far_side & ~holes & (draw < noise.hole_probability + noise.flying_probability)
-    out = depth.copy()
-    out[holes] = 0.0
-    mix = rng.random(int(flying.sum()))
-    out[flying] = mix * near[flying] + (1.0 - mix) * far[flying]
-    return out
+    far_side = np.flatnonzero(
+        (far - near > noise.edge_threshold * near) & (depth >= far) & (near > 0)
+    )
+    if len(far_side) == 0:
+        return
+    draw = rng.random(len(far_side))
+    holes = far_side[draw < noise.hole_probability]
+    flying_mask = (draw >= noise.hole_probability) & (
+        draw < noise.hole_probability + noise.flying_probability
+    )
+    flying = far_side[flying_mask]
+    flat, near_flat, far_flat = depth.reshape(-1), near.reshape(-1), far.reshape(-1)
+    mix = rng.random(len(flying), dtype=np.float32)
+    flat[flying] = mix * near_flat[flying] + (1.0 - mix) * far_flat[flying]
+    flat[holes] = 0.0
 
 
 def _neighbour_extremes(depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Returns the nearest valid and the farthest depth over each pixel's 4-neighbourhood [m]."""
     padded = np.pad(depth, 1, mode="edge")
-    shifts = [padded[1:-1, 1:-1], padded[:-2, 1:-1], padded[2:, 1:-1], padded[1:-1, :-2],
-              padded[1:-1, 2:]]
-    stack = np.stack(shifts)
-    far = stack.max(axis=0)
-    near = np.where(stack > 0, stack, np.inf).min(axis=0)
-    near[~np.isfinite(near)] = 0.0
+    neighbours = (padded[:-2, 1:-1], padded[2:, 1:-1], padded[1:-1, :-2], padded[1:-1, 2:])
+    far = depth.copy()
+    near = np.where(depth > 0, depth, np.float32(np.inf))
+    for n in neighbours:
+        np.maximum(far, n, out=far)
+        np.minimum(near, np.where(n > 0, n, np.float32(np.inf)), out=near)
+    near[np.isinf(near)] = 0.0
     return near, far

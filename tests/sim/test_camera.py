@@ -103,3 +103,15 @@ def test_noise_is_seeded():
 def test_invalid_noise_parameters_are_named():
     with pytest.raises(ValueError, match="hole_probability"):
         D435iNoise(hole_probability=1.5)
+
+
+def test_lateral_jitter_moves_the_share_of_pixels_rounded_gaussian_noise_predicts():
+    from math import erf, sqrt
+
+    depth = np.arange(1, 200 * 300 + 1, dtype=np.float32).reshape(200, 300)
+    noise = D435iNoise(lateral_std=0.3, subpixel=0.0, hole_probability=0.0,
+                       flying_probability=0.0, max_range=1e9, min_depth=0.0)
+    K = np.array([[423, 0, 150], [0, 423, 100], [0, 0, 1]], dtype=float)
+    moved = np.mean(apply_depth_noise(depth, K, noise, np.random.default_rng(3)) != depth)
+    p_axis = 1.0 - erf(0.5 / (0.3 * sqrt(2.0)))
+    assert abs(moved / (1 - (1 - p_axis) ** 2) - 1) < 0.1
