@@ -73,3 +73,26 @@ def take_snapshot(scene, path: Path, noise_seed: int = 0) -> dict[str, object]:
     npz, png = save_snapshot(frame, truth, Path(path), visible)
     return {"npz": str(npz), "png": str(png), "leaves": len(visible),
             "leaves_at_least_60pct_visible": int(np.sum(visible >= 0.6))}
+
+
+def render_overview(scene, path: Path, width: int = 1280, height: int = 720) -> Path:
+    """Renders the robot and the tree from a free camera behind and beside them; writes a PNG."""
+    import mujoco
+
+    model, data = scene.model, scene.data
+    robot = scene.T_world_base()[:3, 3]
+    tree = scene.T_world_tree[:3, 3]
+    camera = mujoco.MjvCamera()
+    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    camera.lookat[:] = 0.5 * (robot + tree) + np.array([0.0, 0.0, 0.35])
+    camera.distance = 1.6 * np.linalg.norm(tree[:2] - robot[:2]) + 2.0
+    view = np.arctan2(*(tree[:2] - robot[:2])[::-1])
+    camera.azimuth = np.rad2deg(view) - 120.0
+    camera.elevation = -18.0
+    with mujoco.Renderer(model, height=height, width=width) as renderer:
+        renderer.update_scene(data, camera=camera)
+        image = renderer.render()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cv2.imwrite(str(path), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+    return path

@@ -20,6 +20,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _scene_arguments(snapshot)
     snapshot.add_argument("--out", type=Path, required=True, help="output .npz path (+ .png)")
     snapshot.add_argument("--noise-seed", type=int, default=0, help="seed of the depth noise")
+    snapshot.add_argument("--overview", type=Path, help="also render the robot and tree to PNG")
     snapshot.set_defaults(func=run_snapshot)
 
 
@@ -49,8 +50,11 @@ def run_scene(args: argparse.Namespace) -> int:
 def run_snapshot(args: argparse.Namespace) -> int:
     """Renders the wrist camera at the start pose and saves images and ground truth."""
     from sim.scene import build_scene
-    from sim.snapshot import take_snapshot
+    from sim.snapshot import render_overview, take_snapshot
 
     scene = build_scene(_config(args), args.seed)
-    print(json.dumps(take_snapshot(scene, args.out, args.noise_seed)))
+    summary = take_snapshot(scene, args.out, args.noise_seed)
+    if args.overview:
+        summary["overview"] = str(render_overview(scene, args.overview))
+    print(json.dumps(summary))
     return 0
