@@ -135,7 +135,7 @@ def fit_blades(points: np.ndarray, labels: np.ndarray, k: int, config: DetectorC
     axes = axes * np.stack([flip, flip, np.ones_like(flip)], axis=1)[:, None, :]
     local = local * np.column_stack([flip[lab], flip[lab], np.ones(len(lab))])
     fits = _assemble(centroid, axes, local, v0 * flip, evidence, groups, config)
-    degenerate = (length <= 0) | (groups.max(v) - groups.min(v) <= 0)
+    degenerate = (length <= 1e-6) | (groups.max(v) - groups.min(v) <= 1e-6)  # a line, a point
     for i, fit in enumerate(fits):
         out[ids[i]] = None if degenerate[i] else fit
     return out

@@ -128,16 +128,16 @@ def _lift(pixels: np.ndarray, depth: np.ndarray, K: np.ndarray) -> np.ndarray:
     return np.column_stack([x, y, z])
 
 
-def _keypoints(pixels: np.ndarray, rect, centroid_px: np.ndarray):
+def _keypoints(pixels: np.ndarray, centroid_px: np.ndarray):
     """Stem, tip and centroid pixels, and the pixel groups that carry their depth.
 
-    The long axis of the box is the midrib; the end where the blade is wider is the stem (the
-    blade is widest nearer its base and narrows to a pointed tip).
+    The region's major axis (second moments) is the midrib; the end where the blade is wider
+    is the stem (the blade is widest nearer its base and narrows to a pointed tip).
     """
-    (cx, cy), (w, h), angle = rect
-    theta = np.deg2rad(angle if w >= h else angle + 90.0)
-    axis = np.array([np.cos(theta), np.sin(theta)])
-    rel = pixels - np.array([cx, cy])
+    cx, cy = centroid_px
+    rel = pixels - centroid_px
+    _, vectors = np.linalg.eigh(rel.T @ rel)
+    axis = vectors[:, 1]
     s, t = rel @ axis, rel @ np.array([-axis[1], axis[0]])
     span = max(float(np.ptp(s)), 1.0)
     low, high = s <= s.min() + 0.2 * span, s >= s.max() - 0.2 * span
@@ -169,7 +169,7 @@ def _detection(contour, rect, region_map, depth, K) -> LeafDetection | None:
     m = cv2.moments(contour)
     centroid_px = np.array([m["m10"] / m["m00"], m["m01"] / m["m00"]]) if m["m00"] else (
         pixels.mean(axis=0))
-    keys, groups, decided = _keypoints(pixels, rect, centroid_px)
+    keys, groups, decided = _keypoints(pixels, centroid_px)
     stem, tip, center = (_at_depth(k, g, points, K) for k, g in zip(keys, groups, strict=True))
     midrib = tip - stem
     if np.linalg.norm(midrib) < 1e-6:
