@@ -22,7 +22,8 @@ class DecodeConfig:
     """How scores become reaches.
 
     Attributes:
-        reach_threshold: A frame is reaching when P(RN) + P(R) + P(RF) exceeds this.
+        reach_threshold: A frame is reaching when P(RN) + P(R) + P(RF) exceeds this (training
+            fits it on the validation videos, `fit_reach_threshold`).
         min_reach_frames: Shorter runs are dropped [frames].
         keyframe_scores: Move each keyframe to the frame of highest P(RN) (onset) or P(RF)
             (offset) within `refine_window_frames` of the run's ends.
@@ -169,3 +170,20 @@ def contact_ious(
             at.append(series[b])
             before.extend(series[a:b])
     return np.array(at), np.array(before)
+
+
+def fit_reach_threshold(truth: np.ndarray, reach_prob: np.ndarray) -> float:
+    """The reach threshold in [0.2, 0.8] (steps of 0.025) with the best frame-level F1.
+
+    Args:
+        truth: (N,) whether each frame is a reach frame.
+        reach_prob: (N,) P(RN) + P(R) + P(RF) of each frame.
+    """
+    best, best_f1 = 0.5, -1.0
+    for t in np.round(np.arange(0.2, 0.8001, 0.025), 3):
+        pred = reach_prob > t
+        tp = float(np.sum(pred & truth))
+        f1 = 2 * tp / max(float(pred.sum() + truth.sum()), 1.0)
+        if f1 > best_f1 + 1e-12:
+            best, best_f1 = float(t), f1
+    return best

@@ -42,7 +42,8 @@ class ModelConfig:
         merge_hidden: Units per direction of E-BabyNet's BiLSTM merge; None: `hidden`.
         mstcn_stages: MS-TCN refinement stages.
         mstcn_layers: Dilated residual layers per stage (receptive field 2^(layers+1) - 1 frames).
-        dropout: Dropout in MS-TCN's residual layers.
+        dropout: Dropout on E-BabyNet's merge input and in MS-TCN's residual layers; None: 0.4
+            and 0.2 respectively.
     """
 
     name: str = "ebabynet"
@@ -53,7 +54,7 @@ class ModelConfig:
     merge_hidden: int | None = None
     mstcn_stages: int = 2
     mstcn_layers: int = 6
-    dropout: float = 0.2
+    dropout: float | None = None
 
     def __post_init__(self) -> None:
         if self.name not in MODEL_NAMES:
@@ -155,6 +156,7 @@ class EBabyNet(nn.Module):
             8 if self.merge_scores else 2 * h, mh, batch_first=True, bidirectional=True
         )
         self.head = nn.Linear(2 * mh, 6)
+        self.drop = nn.Dropout(0.4 if config.dropout is None else config.dropout)
         self.norm = Standardise(f)
 
     def forward(self, x: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -166,7 +168,7 @@ class EBabyNet(nn.Module):
         if self.merge_scores:
             merged, _ = self.merge(hand_phase.flatten(-2))
         else:
-            merged, _ = self.merge(torch.cat([left, right], dim=-1))
+            merged, _ = self.merge(self.drop(torch.cat([left, right], dim=-1)))
         out = self.head(merged)
         return {"phase": out[..., :4], "hand": out[..., 4:], "hand_phase": hand_phase}
 
@@ -201,7 +203,8 @@ class MSTCN(nn.Module):
         super().__init__()
         self.mode = config.input_mode
         n_in = config.n_features * (1 if self.mode == "pooled" else 2)
-        args = (config.hidden, config.mstcn_layers, 6, config.dropout)
+        dropout = 0.2 if config.dropout is None else config.dropout
+        args = (config.hidden, config.mstcn_layers, 6, dropout)
         self.stages = nn.ModuleList(
             [_TCNStage(n_in, *args)] + [_TCNStage(6, *args) for _ in range(config.mstcn_stages - 1)]
         )

@@ -11,9 +11,10 @@ from dataclasses import asdict, replace
 import numpy as np
 import torch
 
-from perception.infant.decode import DecodeConfig
+from perception.infant.decode import DecodeConfig, fit_reach_threshold
 from perception.infant.evaluate import evaluate, roc_points
 from perception.infant.features import FeatureConfig
+from perception.infant.labels import NOR
 from perception.infant.recogniser import Recogniser
 from perception.infant.rules import fit_keyframes
 from perception.infant.schema import InfantDataset
@@ -31,6 +32,26 @@ def videos_of(dataset: InfantDataset, split: str, config: SplitConfig) -> list[s
     return dataset.video_ids if split == "all" else split_videos(dataset, config)[split]
 
 
+def fit_decode(
+    recogniser: Recogniser,
+    train_seqs: list[VideoSequence],
+    tune_seqs: list[VideoSequence],
+    dataset: InfantDataset,
+) -> DecodeConfig:
+    """Decoding settings fit on data.
+
+    The reach threshold is the one of best frame F1 on `tune_seqs`; the Section 2.3.1 IoU
+    threshold is fit on `train_seqs`.
+    """
+    with torch.no_grad():
+        scores = recogniser.score_all(tune_seqs)
+    prob = np.concatenate([1.0 - s.phase_prob[:, NOR] for s in scores])
+    threshold = fit_reach_threshold(np.concatenate([s.targets.reach for s in tune_seqs]), prob)
+    return replace(
+        recogniser.decode, reach_threshold=threshold, keyframes=fit_keyframes(train_seqs, dataset)
+    )
+
+
 def fit(
     dataset: InfantDataset,
     train_config: TrainConfig,
@@ -40,8 +61,9 @@ def fit(
 ) -> tuple[Recogniser, TrainResult]:
     """Train on one set of the subject split ("train", or "all" videos) and early-stop on "val".
 
-    The model's input size follows the feature channels; the Section 2.3.1 IoU threshold is
-    fit on the training videos.
+    The model's input size follows the feature channels. The reach threshold is the one with the
+    best frame F1 on the validation videos (training videos when training on all); the Section
+    2.3.1 IoU threshold is fit on the training videos.
     """
     features, split = features or FeatureConfig(), split or SplitConfig()
     config = replace(
@@ -54,7 +76,8 @@ def fit(
         else prepare(dataset.subset(videos_of(dataset, "val", split)), features)
     )
     result = train(train_seqs, val_seqs, config)
-    decode = DecodeConfig(keyframes=fit_keyframes(train_seqs, dataset))
+    recogniser = Recogniser(result.model, config.model, features, DecodeConfig(), split)
+    recogniser.decode = fit_decode(recogniser, train_seqs, val_seqs or train_seqs, dataset)
     info = {
         "train_config": asdict(config),
         "train_on": train_on,
@@ -65,7 +88,8 @@ def fit(
         "train_frames": int(sum(len(s.x) for s in train_seqs)),
         "history": result.history,
     }
-    return Recogniser(result.model, config.model, features, decode, split, info), result
+    recogniser.info = info
+    return recogniser, result
 
 
 def inference_ms_per_frame(

@@ -53,3 +53,12 @@ def test_peak_keyframes_and_decode():
     hand = np.tile([0.1, 0.9], (9, 1))
     reaches = decode_video(p, hand, distance, iou, DecodeConfig())
     assert [(r.onset, r.offset, r.hand) for r in reaches] == [(1, 6, "right")]
+
+
+def test_fit_reach_threshold_picks_the_best_f1():
+    from perception.infant.decode import fit_reach_threshold
+
+    truth = np.array([0, 0, 0, 1, 1, 1], bool)
+    prob = np.array([0.1, 0.6, 0.65, 0.7, 0.8, 0.9])
+    assert fit_reach_threshold(truth, prob) == 0.65  # first threshold leaving only the reaches
+    assert fit_reach_threshold(np.zeros(3, bool), np.ones(3)) == 0.2  # nothing to find: lowest
