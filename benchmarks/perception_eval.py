@@ -175,7 +175,7 @@ def evaluate(views: list[TwinView], name: str, config: DetectorConfig | None = N
 
 
 SEARCH_BANDS = ((0.2, 0.3), (0.3, 0.5), (0.5, 1.0), (1.0, 1.6))
-SEARCH_EPS = (0.004, 0.006, 0.009, 0.012, 0.016)
+SEARCH_EPS = (0.004, 0.006, 0.009, 0.012, 0.016, 0.022)
 SEARCH_MIN_POINTS = (3, 4, 6, 8, 12)
 
 
@@ -225,21 +225,40 @@ def _cell(row: dict) -> str:
 
 
 def run(setting: str, n_frames: int, seed: int, name: str, band=None, search: bool = False,
-        config: DetectorConfig | None = None) -> tuple[dict, str]:
-    """The evaluation behind `leaftwin perceive-eval`: results dict and the printed text."""
+        config: DetectorConfig | None = None, search_frames: int = 6) -> tuple[dict, str]:
+    """The evaluation behind `leaftwin perceive-eval`: results dict and the printed text.
+
+    Args:
+        setting: "indoor" or "field".
+        n_frames: random wrist views to render.
+        seed: seeds the trees, the views and the sensor noise.
+        name: a detector of DETECTORS, or "all" for each of them on the same views.
+        band: (near, far) camera-to-canopy distance [m]; None takes the setting's.
+        search: also run the eps × MinPoints search, `search_frames` views per band.
+        config: one detector config for every view; None takes the preset for its distance.
+        search_frames: views per distance band in the search.
+    """
     band = tuple(band) if band else BANDS[setting]
     views = list(twin_views(setting, n_frames, seed, band))
-    summary = evaluate(views, name, config)
+    names = DETECTORS if name == "all" else (name,)
     seed_setting = "indoor" if setting == "indoor" else "outdoor"
-    text = (f"perceive-eval: {name} detector, {setting}, {n_frames} frames at "
-            f"{band[0]:.2f}-{band[1]:.2f} m, seed {seed}\n" + format_report(summary, seed_setting))
+    summaries, texts = {}, []
+    for each in names:
+        summaries[each] = evaluate(views, each, config)
+        texts.append(f"perceive-eval: {each} detector, {setting}, {n_frames} frames at "
+                     f"{band[0]:.2f}-{band[1]:.2f} m, seed {seed}, median "
+                     f"{1000 * summaries[each]['median_seconds']:.0f} ms per frame\n"
+                     + format_report(summaries[each], seed_setting))
     result = {"setting": setting, "detector": name, "frames": n_frames, "seed": seed,
-              "band": list(band), "summary": summary}
+              "band": list(band), "summary": summaries[names[0]], "summaries": summaries}
+    text = "\n\n".join(texts)
     if search:
-        per_band = {b: list(twin_views(setting, n_frames, seed + 1, b)) for b in SEARCH_BANDS}
+        per_band = {b: list(twin_views(setting, search_frames, seed + 1, b))
+                    for b in SEARCH_BANDS}
         rows = parameter_search(per_band)
         result["search"] = rows
-        text += "\n\neps / MinPoints search (cloud detector)\n" + format_search(rows)
+        text += (f"\n\neps / MinPoints search (cloud detector, {search_frames} views per "
+                 f"band)\n" + format_search(rows))
     return result, text
 
 
@@ -248,13 +267,14 @@ def main(argv=None) -> int:
     parser.add_argument("--setting", choices=tuple(BANDS), default="indoor")
     parser.add_argument("--frames", type=int, default=20)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--detector", choices=DETECTORS, default="cloud")
+    parser.add_argument("--detector", choices=(*DETECTORS, "all"), default="cloud")
     parser.add_argument("--distance", type=float, nargs=2, metavar=("NEAR", "FAR"))
     parser.add_argument("--search", action="store_true")
+    parser.add_argument("--search-frames", type=int, default=6)
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
     result, text = run(args.setting, args.frames, args.seed, args.detector, args.distance,
-                       args.search)
+                       args.search, search_frames=args.search_frames)
     print(text)
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -19,12 +19,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     ev.add_argument("--setting", choices=("indoor", "field"), default="indoor")
     ev.add_argument("--frames", type=int, default=20, help="number of random wrist views")
     ev.add_argument("--seed", type=int, default=0)
-    ev.add_argument("--detector", choices=DETECTORS, default="cloud")
+    ev.add_argument("--detector", choices=(*DETECTORS, "all"), default="cloud",
+                    help="'all' scores every detector on the same views")
     ev.add_argument("--distance", type=float, nargs=2, metavar=("NEAR", "FAR"),
                     help="camera-to-canopy band [m]; default 0.2-0.3 indoors, 0.2-0.5 in the "
                     "field; 0.5 1.6 for the outdoor clouds of Table 3.1")
     ev.add_argument("--search", action="store_true",
                     help="also search eps x MinPoints per distance band")
+    ev.add_argument("--search-frames", type=int, default=6, help="views per band in the search")
     ev.add_argument("--json", type=Path, required=True, help="output JSON path")
     ev.set_defaults(func=run_eval)
     pc = subparsers.add_parser("perceive", help="detect leaves in recorded clouds or bags")
@@ -45,7 +47,7 @@ def run_eval(args: argparse.Namespace) -> int:
     if args.frames < 1:
         raise ValueError("--frames must be >= 1")
     result, text = run(args.setting, args.frames, args.seed, args.detector, args.distance,
-                       args.search)
+                       args.search, search_frames=args.search_frames)
     print(text)
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(result, indent=2))

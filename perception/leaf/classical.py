@@ -42,7 +42,8 @@ def leaf_mask(depth: np.ndarray, rgb: np.ndarray, config: ClassicalConfig) -> np
     foreground = (depth > config.min_depth) & (depth < config.max_depth)
     mask = (green & foreground).astype(np.uint8) * 255
     kernel = np.ones((config.dilate, config.dilate), np.uint8)
-    return cv2.dilate(mask, kernel) & (foreground.astype(np.uint8) * 255)
+    dilated = np.asarray(cv2.dilate(mask, kernel), np.uint8)
+    return dilated & (foreground.astype(np.uint8) * 255)
 
 
 def edge_map(depth: np.ndarray, rgb: np.ndarray, mask: np.ndarray,
@@ -217,8 +218,8 @@ def detect_leaves_classical(depth: np.ndarray, rgb: np.ndarray, K: np.ndarray,
     for contour in contours:
         x, y, w, h = cv2.boundingRect(contour)
         patch = region_map[y:y + h, x:x + w] > 0
-        z = depth[y:y + h, x:x + w][patch]
-        z = float(np.median(z[z > 0])) if (z > 0).any() else 0.0
+        zs = depth[y:y + h, x:x + w][patch]
+        z = float(np.median(zs[zs > 0])) if (zs > 0).any() else 0.0
         bright = float(value[y:y + h, x:x + w][patch].mean()) if patch.any() else 0.0
         if _first_classification(contour, z, bright, K[0, 0], config):
             rect = cv2.minAreaRect(contour)

@@ -126,7 +126,7 @@ def _leaves(pts, graph, labels, off_color, wood, config) -> list[LeafDetection]:
         if not config.split_whorls or (whole is not None and one_surface(whole, config)):
             parts = [Part(whole, np.arange(len(cluster)))] if whole is not None else []
         else:
-            sub = edges.subgraph(k, members) if edges is not None else None
+            sub = edges.subgraph(int(k), members) if edges is not None else None
             parts = split_cluster(cluster, whole, config, sub, wood)
         for part in parts:
             split = len(part.index) < len(cluster)

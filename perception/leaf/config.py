@@ -173,7 +173,7 @@ class DetectorConfig:
 DISTANCE_PRESETS: tuple[tuple[float, dict[str, object]], ...] = (
     (0.5, {}),
     (1.0, {"max_distance": 1.4, "voxel_size": 0.004, "eps": 0.009, "outlier_radius": 0.009,
-           "split_radius": 0.009, "min_points": 5, "min_cluster_points": 25,
+           "split_radius": 0.009, "min_points": 6, "min_cluster_points": 25,
            "max_thickness": 0.06}),
     (math.inf, {"max_distance": 2.1, "voxel_size": 0.0, "eps": 0.016, "outlier_radius": 0.016,
                 "split_radius": 0.016, "min_points": 4, "min_cluster_points": 15,

@@ -74,7 +74,7 @@ def read_cloud(path: str | Path) -> tuple[np.ndarray, np.ndarray | None]:
     import open3d as o3d
 
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
-    cloud = o3d.io.read_point_cloud(str(path))
+    cloud = o3d.io.read_point_cloud(str(path))  # type: ignore[arg-type]
     points = np.asarray(cloud.points, dtype=np.float64)
     if len(points) == 0 and path.stat().st_size > 0:
         raise ValueError(f"{path.name}: Open3D read no points (corrupt or not a cloud)")
@@ -91,7 +91,7 @@ def write_cloud(path: str | Path, points: np.ndarray, colors: np.ndarray | None 
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points, float)))
     if colors is not None:
         cloud.colors = o3d.utility.Vector3dVector(np.asarray(colors, float) / 255.0)
-    if not o3d.io.write_point_cloud(str(path), cloud):
+    if not o3d.io.write_point_cloud(str(path), cloud):  # type: ignore[arg-type]
         raise ValueError(f"Open3D could not write {path}")
 
 

@@ -9,10 +9,9 @@ tip by no cue (the box has no direction), so its midrib points away from the cam
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
+from perception.leaf.cloud import Trace
 from perception.leaf.config import DetectorConfig
 from perception.leaf.stages import check_cloud, color_classes
 from perception.leaf.types import LeafDetection, sort_nearest_first
@@ -65,42 +64,42 @@ def detect_leaves_published(
         The leaves, nearest first.
     """
     config = DetectorConfig() if config is None else config
-    o3d = _open3d()
-    clock = {"t": time.perf_counter()}
-
-    def lap(stage: str) -> None:
-        now = time.perf_counter()
-        if seconds is not None:
-            seconds[stage] = seconds.get(stage, 0.0) + now - clock["t"]
-        clock["t"] = now
-
+    trace = Trace()
     pts, rgb = check_cloud(points, colors)
     finite = np.isfinite(pts).all(axis=1) & (pts[:, 2] > 0)
     pts, rgb = pts[finite], (rgb[finite] if rgb is not None else None)
-    if len(pts) <= config.outlier_k:
-        return []
+    out = _run(pts, rgb, config, trace) if len(pts) > config.outlier_k else []
+    if seconds is not None:
+        seconds.update(trace.seconds)
+    return sort_nearest_first(out)
+
+
+def _run(pts: np.ndarray, rgb: np.ndarray | None, config: DetectorConfig,
+         trace: Trace) -> list[LeafDetection]:
+    """The published stages in their order, each timed into `trace`."""
+    o3d = _open3d()
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
     if rgb is not None:
         cloud.colors = o3d.utility.Vector3dVector(rgb / 255.0)
     cloud, _ = cloud.remove_statistical_outlier(config.outlier_k, config.outlier_std_ratio)
-    lap("outliers")
+    trace.lap("outliers", len(cloud.points))
     z = np.asarray(cloud.points)[:, 2]
     cloud = cloud.select_by_index(np.flatnonzero((z > config.min_distance)
                                                  & (z < config.max_distance)))
-    lap("cut")
+    trace.lap("cut", len(cloud.points))
     if config.voxel_size > 0:
         cloud = cloud.voxel_down_sample(config.voxel_size)
-    lap("voxel")
+    trace.lap("voxel", len(cloud.points))
     if rgb is not None and config.use_color and len(cloud.points):
         green, _ = color_classes(np.rint(np.asarray(cloud.colors) * 255).astype(np.uint8), config)
         cloud = cloud.select_by_index(np.flatnonzero(green))
-    lap("color")
-    labels = np.asarray(cloud.cluster_dbscan(config.eps, config.min_points)) if len(
-        cloud.points) else np.zeros(0, int)
-    lap("dbscan")
+    trace.lap("color", len(cloud.points))
+    labels = (np.asarray(cloud.cluster_dbscan(config.eps, config.min_points))
+              if len(cloud.points) else np.zeros(0, int))
+    trace.lap("dbscan", int(labels.max(initial=-1)) + 1)
     out = _boxes(cloud, labels, config)
-    lap("fit")
-    return sort_nearest_first(out)
+    trace.lap("fit", len(out))
+    return out
 
 
 def _boxes(cloud, labels: np.ndarray, config: DetectorConfig) -> list[LeafDetection]:

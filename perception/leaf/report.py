@@ -93,13 +93,19 @@ def format_report(summary: dict[str, object], seed_setting: str = "indoor") -> s
         f"{'error':14}{'Δx mm':>9}{'Δy mm':>9}{'Δz mm':>9}{'orient °':>10}{'midrib °':>10}"
         f"{'normal °':>10}",
     ]
+    return "\n".join(lines + _error_rows(e))
+
+
+def _error_rows(e: dict) -> list[str]:
+    """Table 3.2's rows: this run's error statistics, then the seed's."""
+    rows = []
     for stat, label in (("mean", "mean"), ("std", "std dev"), ("mean_abs", "mean |Δ|"),
                         ("median", "median")):
         row = "".join(f"{e[k][stat]:>9.2f}" for k in ("dx", "dy", "dz"))
         row += "".join(f"{e[k][stat]:>10.2f}" for k in ("orientation", "midrib", "normal"))
-        lines.append(f"{label:14}{row}")
+        rows.append(f"{label:14}{row}")
     for stat in ("mean", "std"):
         seed = SEED[stat]
         row = "".join(f"{seed[k]:>9.2f}" for k in ("dx", "dy", "dz"))
-        lines.append(f"{'seed ' + stat:14}{row}{seed['orientation']:>10.2f}")
-    return "\n".join(lines)
+        rows.append(f"{'seed ' + stat:14}{row}{seed['orientation']:>10.2f}")
+    return rows

@@ -73,8 +73,8 @@ def cluster_spreads(points: np.ndarray, labels: np.ndarray, n_clusters: int) -> 
     use = labels >= 0
     lab, pts = labels[use], points[use] - points[use].mean(axis=0)
     count = np.maximum(np.bincount(lab, minlength=n_clusters), 1).astype(float)
-    mean = np.column_stack([np.bincount(lab, pts[:, k], n_clusters) for k in range(3)])
-    mean /= count[:, None]
+    sums = np.column_stack([np.bincount(lab, pts[:, k], n_clusters) for k in range(3)])
+    mean = sums / count[:, None]
     cov = np.empty((n_clusters, 3, 3))
     for a in range(3):
         for b in range(a, 3):
