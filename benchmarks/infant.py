@@ -65,55 +65,74 @@ def _shifted(recogniser, n_videos: int, seed: int) -> dict:
     return out
 
 
-def _plots(out: Path, summary: dict, reports: list[dict]) -> list[str]:
-    import matplotlib
+def _duration_plot(plt, path: Path, summary: dict, groups: tuple[str, str], seed_p, ref: str):
+    from perception.infant.synth import DURATION_BINS_FRAMES
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from perception.infant.synth import DIVERGENT_BIN_P, DURATION_BINS_FRAMES, TYPICAL_BIN_P
-
-    files = []
     labels = [f"{a}-{b}" for a, b in DURATION_BINS_FRAMES]
-    share = summary["duration_share"]
-    for fig_name, groups, seed_p in (
-        ("fig2_3_durations_by_hand", ("left", "right"), TYPICAL_BIN_P),
-        ("fig2_4_durations_by_diagnosis", ("neurotypical", "neurodivergent"), DIVERGENT_BIN_P),
-    ):
-        fig, ax = plt.subplots(figsize=(6, 3.5))
-        x = np.arange(len(labels))
-        for i, g in enumerate(groups):
-            ax.bar(
-                x + (i - 0.5) * 0.38,
-                [100 * share[g][k] for k in labels],
-                0.38,
-                label=f"generated, {g} (n={summary['reach_counts'][g]})",
-            )
-        ref = "seed Fig 2.3, left" if seed_p is TYPICAL_BIN_P else "seed Fig 2.4, neurodivergent"
-        ax.plot(x, 100 * np.array(seed_p), "k_", ms=20, mew=2, label=ref)
-        ax.set(xticks=x, xticklabels=labels, xlabel="reach duration [frames]", ylabel="reaches [%]")
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(out / f"{fig_name}.png", dpi=120)
-        plt.close(fig)
-        files.append(f"{fig_name}.png")
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    x = np.arange(len(labels))
+    for i, g in enumerate(groups):
+        share = [100 * summary["duration_share"][g][k] for k in labels]
+        ax.bar(
+            x + (i - 0.5) * 0.38,
+            share,
+            0.38,
+            label=f"generated, {g} (n={summary['reach_counts'][g]})",
+        )
+    ax.plot(x, 100 * np.array(seed_p), "k_", ms=20, mew=2, label=ref)
+    ax.set(xticks=x, xticklabels=labels, xlabel="reach duration [frames]", ylabel="reaches [%]")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _roc_plot(plt, path: Path, reports: list[dict]) -> None:
     fig, ax = plt.subplots(figsize=(4.5, 4.5))
     for r in reports:
-        roc = r["splits"]["final"]["roc"]
+        final = r["splits"]["final"]
         ax.plot(
-            roc["fpr"], roc["tpr"], label=f"{r['model']} (AUC {r['splits']['final']['auc']:.2f})"
+            final["roc"]["fpr"], final["roc"]["tpr"], label=f"{r['model']} ({final['auc']:.2f})"
         )
     ax.plot([0, 1], [0, 1], "k:", lw=0.8)
     ax.set(
         xlabel="false-positive rate",
         ylabel="true-positive rate",
-        title="reach vs no reach, final set",
+        title="reach vs no reach, final subjects (AUC)",
     )
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out / "roc_final.png", dpi=120)
+    fig.savefig(path, dpi=120)
     plt.close(fig)
-    return [*files, "roc_final.png"]
+
+
+def _plots(out: Path, summary: dict, reports: list[dict]) -> list[str]:
+    """Figs 2.3-2.4 (duration shares beside the seed's) and the ROC curves; returns file names."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from perception.infant.synth import DIVERGENT_BIN_P, TYPICAL_BIN_P
+
+    _duration_plot(
+        plt,
+        out / "fig2_3_durations_by_hand.png",
+        summary,
+        ("left", "right"),
+        TYPICAL_BIN_P,
+        "seed Fig 2.3, left hand",
+    )
+    _duration_plot(
+        plt,
+        out / "fig2_4_durations_by_diagnosis.png",
+        summary,
+        ("neurotypical", "neurodivergent"),
+        DIVERGENT_BIN_P,
+        "seed Fig 2.4, neurodivergent",
+    )
+    _roc_plot(plt, out / "roc_final.png", reports)
+    return ["fig2_3_durations_by_hand.png", "fig2_4_durations_by_diagnosis.png", "roc_final.png"]
 
 
 def _print_summary(dataset, summary: dict) -> None:

@@ -223,10 +223,7 @@ def _training_options(p: argparse.ArgumentParser, model_required: bool) -> None:
     p.add_argument("--threads", type=int, default=1, help="torch threads (1: one-core figures)")
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add `infant` with its synth, import, train, evaluate and sweep commands."""
-    parser = subparsers.add_parser("infant", help="infant reaching-action recognition")
-    sub = parser.add_subparsers(dest="infant_command", required=True)
+def _add_data_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("synth", help="generate a dataset in the documented CSV format")
     p.add_argument("--out", required=True, type=Path)
     p.add_argument("--videos", type=int, default=60)
@@ -241,6 +238,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--reaches", type=Path, help="reaches.csv replacing any imported reaches")
     p.add_argument("--videos", type=Path, help="videos.csv to copy alongside")
     p.set_defaults(func=_import)
+
+
+def _add_model_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("train", help="train a recogniser on the training subjects")
     _training_options(p, model_required=True)
     p.add_argument("--out", required=True, type=Path, help="checkpoint MODEL.pt")
@@ -262,3 +262,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--batches", nargs="+", type=_batch, default=[16, 32, 64, None])
     p.add_argument("--hiddens", nargs="+", type=int, default=[15, 20, 30, 100])
     p.set_defaults(func=_sweep)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add `infant` with its synth, import, train, evaluate and sweep commands."""
+    parser = subparsers.add_parser("infant", help="infant reaching-action recognition")
+    sub = parser.add_subparsers(dest="infant_command", required=True)
+    _add_data_commands(sub)
+    _add_model_commands(sub)

@@ -13,12 +13,14 @@ from pathlib import Path
 
 from perception.infant.schema import (
     HANDS,
+    LABEL_ALIASES,
     LABELS,
     SEXES,
     InfantDataset,
     Reach,
     VideoBoxes,
     VideoInfo,
+    known_label,
 )
 
 BOX_COLUMNS = ("video", "frame", "label", "x1", "y1", "x2", "y2")
@@ -119,6 +121,19 @@ def check_box(
             f"second {label} box in video {video!r} frame {frame} (first at {_at(seen[key])})",
         )
     seen[key] = where
+
+
+def require_label(path: Path, where: str | int, name: str, label_map: dict[str, str] | None) -> str:
+    """Our label for an export's label name, or an error listing the valid ones."""
+    mapped = known_label(name, label_map)
+    if mapped is None:
+        raise InfantFormatError(
+            path,
+            where,
+            f"label {name!r} is not one of {list(LABELS)} nor a "
+            f"known alias {sorted(LABEL_ALIASES)}; pass a label_map",
+        )
+    return mapped
 
 
 def load_boxes(path: str | Path) -> dict[str, VideoBoxes]:

@@ -30,54 +30,38 @@ def _acc(report: dict, split: str) -> float | None:
     return 100.0 * s["accuracy"] if s else None
 
 
+def _seed_prc(seed: dict | None) -> str | None:
+    return "/".join(f"{seed[k]:.2f}" for k in ("precision", "recall", "auc")) if seed else None
+
+
+_OURS = [("P", "precision"), ("R", "recall"), ("AUC", "auc")]
+_TABLE_2_5 = [
+    ("onset", "onset_error_frames_median"),
+    ("offset", "offset_error_frames_median"),
+    ("hand", "hand_accuracy"),
+    ("F1@50", "f1@50"),
+    ("ms/frame", "inference_ms_per_frame"),
+]
+
+
 def table_2_5(reports: Sequence[dict], split: str = "test") -> str:
     """Models: parameters, accuracies, precision, recall, AUC (ours / seed's), keyframes, times."""
-    headers = [
-        "model",
-        "params",
-        "seed",
-        "train %",
-        "val %",
-        "test %",
-        "seed test %",
-        "P",
-        "R",
-        "AUC",
-        "seed P/R/AUC",
-        "onset",
-        "offset",
-        "hand",
-        "F1@50",
-        "train s",
-        "ms/frame",
-    ]
+    headers = ["model", "params", "seed", "train %", "val %", "test %", "seed test %"]
+    headers += [h for h, _ in _OURS] + ["seed P/R/AUC"] + [h for h, _ in _TABLE_2_5] + ["train s"]
     rows = []
     for r in reports:
         s, seed = r["splits"][split], TABLE_2_5.get(r["model"], {})
-        seed_prc = (
-            "/".join(f"{seed[k]:.2f}" for k in ("precision", "recall", "auc")) if seed else None
-        )
-        rows.append(
-            [
-                r["model"],
-                r["params"],
-                seed.get("params"),
-                _acc(r, "train"),
-                _acc(r, "val"),
-                _acc(r, "test"),
-                seed.get("test_acc"),
-                s["precision"],
-                s["recall"],
-                s["auc"],
-                seed_prc,
-                s["onset_error_frames_median"],
-                s["offset_error_frames_median"],
-                s["hand_accuracy"],
-                s["f1@50"],
-                r["train_time_s"],
-                s["inference_ms_per_frame"],
-            ]
-        )
+        row = [
+            r["model"],
+            r["params"],
+            seed.get("params"),
+            _acc(r, "train"),
+            _acc(r, "val"),
+            _acc(r, "test"),
+            seed.get("test_acc"),
+        ]
+        row += [s[k] for _, k in _OURS] + [_seed_prc(seed)] + [s[k] for _, k in _TABLE_2_5]
+        rows.append([*row, r["train_time_s"]])
     return format_table(headers, rows)
 
 
@@ -101,25 +85,17 @@ def table_2_6(rows: Sequence[dict]) -> str:
     out = []
     for r in rows:
         s, seed = r["splits"].get("test", {}), seed_sweep_row(r["batch"], r["hidden"])
-        seed_prc = (
-            "/".join(f"{seed[k]:.2f}" for k in ("precision", "recall", "auc")) if seed else None
-        )
+        row = [
+            r["batch"] or "full",
+            r["hidden"],
+            r["params"],
+            _acc(r, "train"),
+            _acc(r, "val"),
+            _acc(r, "test"),
+            *(s.get(k) for _, k in _OURS),
+        ]
         out.append(
-            [
-                r["batch"] or "full",
-                r["hidden"],
-                r["params"],
-                _acc(r, "train"),
-                _acc(r, "val"),
-                _acc(r, "test"),
-                s.get("precision"),
-                s.get("recall"),
-                s.get("auc"),
-                seed["test_acc"] if seed else None,
-                seed_prc,
-                r["train_time_s"],
-                r["epochs_run"],
-            ]
+            [*row, seed and seed["test_acc"], _seed_prc(seed), r["train_time_s"], r["epochs_run"]]
         )
     return format_table(headers, out)
 

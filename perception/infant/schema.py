@@ -16,6 +16,31 @@ HANDS = ("left", "right", "both")
 """Reaching-hand labels of `reaches.csv`."""
 SEXES = ("M", "F", "U")
 """Sex codes of `videos.csv` (U: unknown)."""
+LABEL_ALIASES = {
+    "left_hand": "left_hand",
+    "left hand": "left_hand",
+    "lefthand": "left_hand",
+    "lh": "left_hand",
+    "hand_left": "left_hand",
+    "right_hand": "right_hand",
+    "right hand": "right_hand",
+    "righthand": "right_hand",
+    "rh": "right_hand",
+    "hand_right": "right_hand",
+    "object": "object",
+    "obj": "object",
+    "toy": "object",
+    "infant": "infant",
+    "baby": "infant",
+    "child": "infant",
+}
+"""Label names of annotation exports (lower-cased) understood without a label map."""
+
+
+def known_label(name: str, label_map: dict[str, str] | None = None) -> str | None:
+    """Our label for an export's label name (via `label_map`, then the aliases), else None."""
+    mapped = (label_map or {}).get(name) or LABEL_ALIASES.get(name.strip().lower())
+    return mapped if mapped in LABELS else None
 
 
 @dataclass(frozen=True)

@@ -145,6 +145,32 @@ def _batches(n: int, size: int | None, gen: torch.Generator) -> list[torch.Tenso
     return [order[i : i + size] for i in range(0, n, size)]
 
 
+def _initialise(model: nn.Module, tr: dict[str, torch.Tensor], weights: torch.Tensor) -> None:
+    """Input statistics and output priors from the training frames."""
+    model.norm.fit(tr["x"][tr["mask"]].flatten(0, 1))
+    counts = torch.bincount(tr["phase"][tr["mask"]], minlength=4).float() + 1.0
+    set_phase_prior(model, torch.log(weights * counts / (weights * counts).sum()))
+
+
+def _epoch(
+    model: nn.Module,
+    opt: torch.optim.Optimizer,
+    tr: dict[str, torch.Tensor],
+    weights: torch.Tensor,
+    config: TrainConfig,
+    gen: torch.Generator,
+) -> float:
+    """One pass over the training windows; returns the last step's loss."""
+    model.train()
+    for idx in _batches(len(tr["x"]), config.batch, gen):
+        batch = {k: v[idx] for k, v in tr.items()}
+        loss = loss_terms(model(batch["x"]), batch, weights, config)["total"]
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    return float(loss.detach())
+
+
 def train(
     train_set: list[VideoSequence], val_set: list[VideoSequence], config: TrainConfig
 ) -> TrainResult:
@@ -155,28 +181,24 @@ def train(
     tr = _tensors(make_windows(train_set, config.window_frames, config.window_stride))
     va = _tensors(make_windows(val_set or train_set, config.window_frames, config.window_frames))
     weights = class_weights(tr["phase"][tr["mask"]].numpy(), config.class_weighting)
-    model.norm.fit(tr["x"][tr["mask"]].flatten(0, 1))
-    counts = torch.bincount(tr["phase"][tr["mask"]], minlength=4).float() + 1.0
-    set_phase_prior(model, torch.log(weights * counts / (weights * counts).sum()))
+    _initialise(model, tr, weights)
     opt = torch.optim.Adam(model.parameters(), lr=config.lr)
     history: dict[str, list[float]] = {"train_loss": [], "val_loss": []}
     best, best_epoch, best_state = float("inf"), 0, copy.deepcopy(model.state_dict())
     start = time.perf_counter()
     for epoch in range(1, config.epochs + 1):
-        model.train()
-        for idx in _batches(len(tr["x"]), config.batch, gen):
-            batch = {k: v[idx] for k, v in tr.items()}
-            loss = loss_terms(model(batch["x"]), batch, weights, config)["total"]
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
+        history["train_loss"].append(_epoch(model, opt, tr, weights, config, gen))
         model.eval()
         with torch.no_grad():
-            val = float(loss_terms(model(va["x"]), va, weights, config)["total"])
-        history["train_loss"].append(float(loss.detach()))
-        history["val_loss"].append(val)
-        if val < best:
-            best, best_epoch, best_state = val, epoch, copy.deepcopy(model.state_dict())
+            history["val_loss"].append(
+                float(loss_terms(model(va["x"]), va, weights, config)["total"])
+            )
+        if history["val_loss"][-1] < best:
+            best, best_epoch, best_state = (
+                history["val_loss"][-1],
+                epoch,
+                copy.deepcopy(model.state_dict()),
+            )
         elif config.patience and epoch - best_epoch >= config.patience:
             break
     elapsed = time.perf_counter() - start
