@@ -211,10 +211,26 @@ def format_search(rows: list[dict]) -> str:
             cells = [r for r in mine if r["eps"] == eps]
             text = "".join(f"{_cell(r):>13}" for r in cells)
             lines.append(f"{eps * 1000:>20.0f}{text}")
-        best = max(mine, key=lambda r: (r["detection_rate"] or 0) - (r["false_positive_rate"] or 0))
-        lines.append(f"best: eps {best['eps'] * 1000:.0f} mm, MinPoints {best['min_points']}")
+        best = best_row(mine)
+        lines.append(f"best (most found with at most {MAX_FP:.0%} false positives): eps "
+                     f"{best['eps'] * 1000:.0f} mm, MinPoints {best['min_points']}")
         lines.append("")
     return "\n".join(lines)
+
+
+MAX_FP = 0.10  # the target's false-positive share
+
+
+def best_row(rows: list[dict]) -> dict:
+    """The search row that finds most leaves with at most MAX_FP false positives.
+
+    Ties go to fewer false positives, then to the smaller eps (a faster neighbour search).
+    """
+    def key(row: dict) -> tuple[float, float, float]:
+        det, fp = row["detection_rate"] or 0.0, row["false_positive_rate"] or 0.0
+        return (det if fp <= MAX_FP else -1.0, -round(fp, 3), -row["eps"])
+
+    return max(rows, key=key)
 
 
 def _cell(row: dict) -> str:

@@ -46,7 +46,7 @@ def dbscan(graph: NeighbourGraph, eps: float, min_points: int) -> np.ndarray:
     Returns:
         (N,) cluster id per point, -1 for noise.
     """
-    pairs = graph.pairs[graph.length <= eps]
+    pairs = graph.within(eps)
     degree = np.bincount(pairs.ravel(), minlength=graph.n_points)
     core = degree + 1 >= min_points
     both = core[pairs[:, 0]] & core[pairs[:, 1]]

@@ -7,8 +7,6 @@ serves the outlier test, DBSCAN and the normals of the whorl splitter.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import cv2
 import numpy as np
 from scipy.spatial import cKDTree
@@ -121,27 +119,54 @@ def color_classes(colors: np.ndarray, config: DetectorConfig) -> tuple[np.ndarra
     return green, discoloured
 
 
-@dataclass(frozen=True)
 class NeighbourGraph:
-    """Undirected radius graph of a cloud: each pair (i < j) once, with its length [m]."""
+    """Undirected radius graph of a cloud: each pair (i < j) once.
 
-    pairs: np.ndarray  # (E, 2) int64
-    length: np.ndarray  # (E,) [m]
-    n_points: int
+    Edge lengths are computed only when a test asks for a radius below the search radius.
+
+    Args:
+        pairs: (E, 2) int64 point ids, i < j.
+        points: (N, 3) the points [m].
+        radius: the search radius; every edge is at most this long [m].
+    """
+
+    def __init__(self, pairs: np.ndarray, points: np.ndarray, radius: float):
+        self.pairs, self.points, self.radius = pairs, points, float(radius)
+        self._length: np.ndarray | None = None
+
+    @property
+    def n_points(self) -> int:
+        """Number of points N."""
+        return len(self.points)
+
+    @property
+    def length(self) -> np.ndarray:
+        """(E,) edge lengths [m]."""
+        if self._length is None:
+            diff = self.points[self.pairs[:, 0]] - self.points[self.pairs[:, 1]]
+            self._length = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+        return self._length
+
+    def within(self, radius: float | None) -> np.ndarray:
+        """The (E', 2) pairs no longer than `radius` [m] (all of them for None)."""
+        if radius is None or radius >= self.radius:
+            return self.pairs
+        return self.pairs[self.length <= radius]
 
     def degree(self, radius: float | None = None) -> np.ndarray:
         """(N,) neighbours of each point within `radius` [m] (all edges when None)."""
-        pairs = self.pairs if radius is None else self.pairs[self.length <= radius]
+        pairs = self.within(radius)
         n = self.n_points
         return np.bincount(pairs[:, 0], minlength=n) + np.bincount(pairs[:, 1], minlength=n)
 
-    def subgraph(self, keep: np.ndarray, radius: float | None = None) -> NeighbourGraph:
+    def subgraph(self, keep: np.ndarray) -> NeighbourGraph:
         """The graph on the points where `keep` (N,) is True, renumbered in their order."""
         new_id = np.cumsum(keep) - 1
         mask = keep[self.pairs[:, 0]] & keep[self.pairs[:, 1]]
-        if radius is not None:
-            mask &= self.length <= radius
-        return NeighbourGraph(new_id[self.pairs[mask]], self.length[mask], int(keep.sum()))
+        sub = NeighbourGraph(new_id[self.pairs[mask]], self.points[keep], self.radius)
+        if self._length is not None:
+            sub._length = self._length[mask]
+        return sub
 
 
 class ClusterEdges:
@@ -164,7 +189,7 @@ class ClusterEdges:
         """The graph of cluster k, renumbered by position in `members` (sorted point ids)."""
         edges = self.order[self.bounds[k]:self.bounds[k + 1]]
         pairs = np.searchsorted(members, self.graph.pairs[edges])
-        return NeighbourGraph(pairs, self.graph.length[edges], len(members))
+        return NeighbourGraph(pairs, self.graph.points[members], self.graph.radius)
 
 
 def radius_graph(points: np.ndarray, radius: float) -> NeighbourGraph:
@@ -178,11 +203,10 @@ def radius_graph(points: np.ndarray, radius: float) -> NeighbourGraph:
         The graph of every pair closer than `radius`.
     """
     if len(points) < 2:
-        return NeighbourGraph(np.zeros((0, 2), np.int64), np.zeros(0), len(points))
+        return NeighbourGraph(np.zeros((0, 2), np.int64), points, radius)
     tree = cKDTree(points, balanced_tree=False, compact_nodes=False)
     pairs = tree.query_pairs(radius, output_type="ndarray").astype(np.int64)
-    diff = points[pairs[:, 0]] - points[pairs[:, 1]]
-    return NeighbourGraph(pairs, np.sqrt(np.einsum("ij,ij->i", diff, diff)), len(points))
+    return NeighbourGraph(pairs, points, radius)
 
 
 def outlier_mask(points: np.ndarray, graph: NeighbourGraph, config: DetectorConfig) -> np.ndarray:

@@ -110,3 +110,16 @@ def test_config_none_means_defaults():
     _, frame = lc.scattered_frame(0)
     assert len(detect_leaves(frame.points, frame.colors, None)) == len(
         detect_leaves(frame.points, frame.colors, DetectorConfig()))
+
+
+@pytest.mark.parametrize(
+    "points",
+    [np.zeros((0, 3)), np.full((100, 3), np.nan), np.zeros((500, 3)), np.full((50, 3), np.inf)],
+    ids=["empty", "nan", "all-zero depth", "inf"],
+)
+def test_the_published_baseline_survives_degenerate_clouds(points):
+    from perception.leaf.published import detect_leaves_published
+
+    assert detect_leaves_published(points) == []
+    with pytest.raises(ValueError, match="colors"):
+        detect_leaves_published(np.zeros((10, 3)), np.zeros((3, 3), np.uint8))
