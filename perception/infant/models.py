@@ -93,7 +93,7 @@ class Standardise(nn.Module):
 
 
 def pool_hands(x: torch.Tensor) -> torch.Tensor:
-    """(B, T, 2, F) -> (B, T, F): the nearest hand's distance, the largest IoU, any observation."""
+    """(B, T, 2, F) -> (B, T, F): the nearest hand's distance, the larger of each other channel."""
     return torch.cat([x[..., 0].amin(-1, keepdim=True), x[..., 1:].amax(-2)], dim=-1)
 
 
