@@ -18,7 +18,15 @@ except ImportError as e:  # pragma: no cover - exercised only without the extra
         "perception.infant.models needs PyTorch: pip install 'leaftwin[infant]'"
     ) from e
 
-from perception.infant.networks import MLP, MSTCN, EBabyNet, Recurrent, Standardise, pool_hands
+from perception.infant.networks import (
+    MLP,
+    MSTCN,
+    EBabyNet,
+    PhaseModel,
+    Recurrent,
+    Standardise,
+    pool_hands,
+)
 
 MODEL_NAMES = ("babynet", "ebabynet", "mlp", "gru", "bilstm", "mstcn")
 INPUTS = ("pooled", "hands")
@@ -76,34 +84,24 @@ class ModelConfig:
         return self.inputs or ("hands" if self.name == "mstcn" else "pooled")
 
 
-def _phase_layers(model: nn.Module) -> list[nn.Module]:
-    """The layers whose first four outputs are phase logits."""
-    if isinstance(model, MLP):
-        return [model.net[-1]]
-    if isinstance(model, EBabyNet):
-        return [model.head, model.left_head, model.right_head]
-    if isinstance(model, MSTCN):
-        return [stage.out for stage in model.stages]
-    return [model.head]
-
-
 @torch.no_grad()
-def set_phase_prior(model: nn.Module, log_prior: torch.Tensor) -> None:
+def set_phase_prior(model: PhaseModel, log_prior: torch.Tensor) -> None:
     """Start every phase output at the given (4,) log-probabilities.
 
     Training then does not spend its first steps learning the class frequencies.
     """
-    for layer in _phase_layers(model):
+    for layer in model.phase_layers():
+        assert layer.bias is not None, "phase layers are built with a bias"
         layer.bias[:4] = log_prior - log_prior.mean()
 
 
-def build_model(config: ModelConfig) -> nn.Module:
+def build_model(config: ModelConfig) -> PhaseModel:
     """The model named by the config, freshly initialised from torch's current RNG.
 
     LSTM forget gates start with bias 1 (Gers et al.) so that early training keeps memory.
     """
     if config.name == "mlp":
-        model: nn.Module = MLP(config)
+        model: PhaseModel = MLP(config)
     elif config.name == "ebabynet":
         model = EBabyNet(config)
     elif config.name == "mstcn":
@@ -132,6 +130,7 @@ __all__ = [
     "SEED_PARAMS",
     "EBabyNet",
     "ModelConfig",
+    "PhaseModel",
     "Recurrent",
     "Standardise",
     "build_model",

@@ -6,7 +6,7 @@ builds and initialises them). Needs PyTorch (the "infant" extra).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 try:
     import torch
@@ -22,6 +22,11 @@ if TYPE_CHECKING:
 
 class Standardise(nn.Module):
     """Fixed per-feature map (x - mean) / std shared by both hands, set from training data."""
+
+    # Buffers, registered in __init__; declared so that they read as tensors, not as the
+    # `Tensor | Module` of `nn.Module.__getattr__`.
+    mean: torch.Tensor
+    std: torch.Tensor
 
     def __init__(self, n_features: int):
         super().__init__()
@@ -47,7 +52,17 @@ def _flat(x: torch.Tensor, mode: str) -> torch.Tensor:
     return pool_hands(x) if mode == "pooled" else x.flatten(-2)
 
 
-class MLP(nn.Module):
+class PhaseModel(nn.Module):
+    """A recogniser: standardises its inputs with `norm` and outputs phase logits."""
+
+    norm: Standardise
+
+    def phase_layers(self) -> list[nn.Linear | nn.Conv1d]:
+        """The layers whose first four outputs are phase logits."""
+        raise NotImplementedError
+
+
+class MLP(PhaseModel):
     """Per-frame four-layer perceptron (input, two hidden, output); no temporal context."""
 
     def __init__(self, config: ModelConfig):
@@ -64,8 +79,12 @@ class MLP(nn.Module):
         """Logits of every frame on its own."""
         return {"phase": self.net(_flat(self.norm(x), self.mode))}
 
+    def phase_layers(self) -> list[nn.Linear | nn.Conv1d]:
+        """The output layer."""
+        return [cast(nn.Linear, self.net[-1])]  # indexing nn.Sequential is typed as Module
 
-class Recurrent(nn.Module):
+
+class Recurrent(PhaseModel):
     """One recurrent layer and a linear head: BabyNet (LSTM), GRU or BiLSTM."""
 
     def __init__(self, config: ModelConfig):
@@ -83,8 +102,12 @@ class Recurrent(nn.Module):
         out, _ = self.rnn(_flat(self.norm(x), self.mode))
         return {"phase": self.head(out)}
 
+    def phase_layers(self) -> list[nn.Linear | nn.Conv1d]:
+        """The linear head."""
+        return [self.head]
 
-class EBabyNet(nn.Module):
+
+class EBabyNet(PhaseModel):
     """E-BabyNet: two per-hand LSTMs merged by a BiLSTM.
 
     The first layer scores RN, RF, R, NoR for each hand on its own; the BiLSTM merge scores RN,
@@ -118,6 +141,10 @@ class EBabyNet(nn.Module):
         out = self.head(merged)
         return {"phase": out[..., :4], "hand": out[..., 4:], "hand_phase": hand_phase}
 
+    def phase_layers(self) -> list[nn.Linear | nn.Conv1d]:
+        """The merge's head and both first-layer heads."""
+        return [self.head, self.left_head, self.right_head]
+
 
 class _TCNStage(nn.Module):
     """One MS-TCN stage: 1x1 in, dilated residual layers (dilation 1, 2, 4, ...), 1x1 out."""
@@ -139,7 +166,7 @@ class _TCNStage(nn.Module):
         return self.out(y)
 
 
-class MSTCN(nn.Module):
+class MSTCN(PhaseModel):
     """A small multi-stage temporal convolutional network (Farha and Gall, CVPR 2019).
 
     Each stage refines the previous stage's probabilities; outputs phase and hand.
@@ -166,3 +193,8 @@ class MSTCN(nn.Module):
             y = stage(y)
             outs.append(y.transpose(1, 2))
         return {"phase": outs[-1][..., :4], "hand": outs[-1][..., 4:], "stages": torch.stack(outs)}
+
+    def phase_layers(self) -> list[nn.Linear | nn.Conv1d]:
+        """Every stage's 1x1 output convolution."""
+        # Iterating nn.ModuleList is typed as Module; every item is a _TCNStage.
+        return [cast(_TCNStage, stage).out for stage in self.stages]

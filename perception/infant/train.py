@@ -8,14 +8,21 @@ from __future__ import annotations
 
 import copy
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from functools import reduce
 
 import numpy as np
 import torch
 import torch.nn.functional as F
-from torch import nn
 
-from perception.infant.models import ModelConfig, build_model, count_parameters, set_phase_prior
+from perception.infant.models import (
+    ModelConfig,
+    PhaseModel,
+    build_model,
+    count_parameters,
+    set_phase_prior,
+)
 from perception.infant.sequences import VideoSequence, Windows, make_windows
 
 WEIGHTINGS = ("none", "inverse_sqrt", "inverse")
@@ -76,7 +83,7 @@ class TrainResult:
         history: Per-epoch "train_loss" and "val_loss".
     """
 
-    model: nn.Module
+    model: PhaseModel
     params: int
     epochs_run: int
     best_epoch: int
@@ -110,6 +117,11 @@ def _smoothing(logits: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
     return torch.clamp(diff, max=16.0)[valid].mean()
 
 
+def _sum(losses: Iterable[torch.Tensor]) -> torch.Tensor:
+    """The sum of loss tensors (the builtin `sum` types as `Tensor | Literal[0]`)."""
+    return reduce(torch.add, losses)
+
+
 def loss_terms(
     out: dict[str, torch.Tensor],
     batch: dict[str, torch.Tensor],
@@ -120,14 +132,16 @@ def loss_terms(
     m = batch["mask"]
     phase_logits = [s[..., :4] for s in out["stages"]] if "stages" in out else [out["phase"]]
     terms = {
-        "phase": sum(F.cross_entropy(p[m], batch["phase"][m], weight=weights) for p in phase_logits)
+        "phase": _sum(
+            F.cross_entropy(p[m], batch["phase"][m], weight=weights) for p in phase_logits
+        )
     }
     if "stages" in out:
-        terms["smoothing"] = config.smoothing_weight * sum(_smoothing(p, m) for p in phase_logits)
+        terms["smoothing"] = config.smoothing_weight * _sum(_smoothing(p, m) for p in phase_logits)
     reach = m & (batch["phase"] != 3)
     if "hand" in out and reach.any():
         hand_logits = [s[..., 4:] for s in out["stages"]] if "stages" in out else [out["hand"]]
-        terms["hand"] = config.hand_weight * sum(
+        terms["hand"] = config.hand_weight * _sum(
             F.binary_cross_entropy_with_logits(h[reach], batch["hand"][reach]) for h in hand_logits
         )
     if "hand_phase" in out:
@@ -135,7 +149,7 @@ def loss_terms(
         terms["hand_phase"] = config.hand_weight * F.cross_entropy(
             hp.reshape(-1, 4), batch["hand_phase"][m].reshape(-1), weight=weights
         )
-    terms["total"] = sum(terms.values())
+    terms["total"] = _sum(terms.values())
     return terms
 
 
@@ -145,7 +159,7 @@ def _batches(n: int, size: int | None, gen: torch.Generator) -> list[torch.Tenso
     return [order[i : i + size] for i in range(0, n, size)]
 
 
-def _initialise(model: nn.Module, tr: dict[str, torch.Tensor], weights: torch.Tensor) -> None:
+def _initialise(model: PhaseModel, tr: dict[str, torch.Tensor], weights: torch.Tensor) -> None:
     """Input statistics and output priors from the training frames."""
     model.norm.fit(tr["x"][tr["mask"]].flatten(0, 1))
     counts = torch.bincount(tr["phase"][tr["mask"]], minlength=4).float() + 1.0
@@ -153,7 +167,7 @@ def _initialise(model: nn.Module, tr: dict[str, torch.Tensor], weights: torch.Te
 
 
 def _epoch(
-    model: nn.Module,
+    model: PhaseModel,
     opt: torch.optim.Optimizer,
     tr: dict[str, torch.Tensor],
     weights: torch.Tensor,
