@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from perception.infant.formats import InfantFormatError, check_box, check_reach, require_label
+from perception.infant.checks import InfantFormatError, check_box, check_reach, require_label
 from perception.infant.schema import (
     HANDS,
     LABELS,

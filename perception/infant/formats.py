@@ -1,7 +1,8 @@
 """Read and write the CSV dataset format (boxes.csv, reaches.csv, optional videos.csv).
 
-Every loader validates as it reads and fails with `InfantFormatError`, which names the file, the
-line and the problem. The format is documented in README.md of this package.
+Every loader validates as it reads (with the checks of `checks.py`, shared with the other
+importers) and fails with `InfantFormatError`, which names the file, the line and the problem.
+The format is documented in README.md of this package.
 """
 
 from __future__ import annotations
@@ -11,16 +12,15 @@ import math
 from collections.abc import Iterator
 from pathlib import Path
 
+from perception.infant.checks import InfantFormatError, check_box, check_reach, require_label
 from perception.infant.schema import (
     HANDS,
-    LABEL_ALIASES,
     LABELS,
     SEXES,
     InfantDataset,
     Reach,
     VideoBoxes,
     VideoInfo,
-    known_label,
 )
 
 BOX_COLUMNS = ("video", "frame", "label", "x1", "y1", "x2", "y2")
@@ -36,15 +36,6 @@ VIDEO_COLUMNS = (
     "fps",
 )
 _TRUE, _FALSE = ("1", "true", "yes"), ("0", "false", "no")
-
-
-class InfantFormatError(ValueError):
-    """A dataset file that does not follow the format: names the file, where, and the problem."""
-
-    def __init__(self, path: str | Path, where: str | int, problem: str):
-        self.path, self.where, self.problem = str(path), where, problem
-        location = f"line {where}" if isinstance(where, int) else where
-        super().__init__(f"{path}: {location}: {problem}")
 
 
 def _rows(path: Path, columns: tuple[str, ...]) -> Iterator[tuple[int, dict[str, str]]]:
@@ -93,49 +84,6 @@ def _choice(path: Path, line: int, name: str, text: str, choices: tuple[str, ...
     return text
 
 
-def check_box(
-    path: Path,
-    where: str | int,
-    video: str,
-    frame: int,
-    label: str,
-    xyxy: tuple[float, ...],
-    seen: dict[tuple[str, int, str], str | int],
-) -> None:
-    """Raise unless the box is finite, non-empty and (hands, infant) alone in its frame.
-
-    Records the box in `seen`; `where` locates it in the file (a line number or a description).
-    """
-    x1, y1, x2, y2 = xyxy
-    if not all(math.isfinite(v) for v in xyxy) or x2 <= x1 or y2 <= y1:
-        raise InfantFormatError(
-            path,
-            where,
-            f"empty or non-finite box: need x1 < x2 and y1 < y2, got ({x1}, {y1}, {x2}, {y2})",
-        )
-    key = (video, frame, label)
-    if label != "object" and key in seen:
-        raise InfantFormatError(
-            path,
-            where,
-            f"second {label} box in video {video!r} frame {frame} (first at {_at(seen[key])})",
-        )
-    seen[key] = where
-
-
-def require_label(path: Path, where: str | int, name: str, label_map: dict[str, str] | None) -> str:
-    """Our label for an export's label name, or an error listing the valid ones."""
-    mapped = known_label(name, label_map)
-    if mapped is None:
-        raise InfantFormatError(
-            path,
-            where,
-            f"label {name!r} is not one of {list(LABELS)} nor a "
-            f"known alias {sorted(LABEL_ALIASES)}; pass a label_map",
-        )
-    return mapped
-
-
 def load_boxes(path: str | Path) -> dict[str, VideoBoxes]:
     """Read boxes.csv: one row per detected box [px]; hands and infant at most once a frame."""
     path = Path(path)
@@ -150,36 +98,6 @@ def load_boxes(path: str | Path) -> dict[str, VideoBoxes]:
         check_box(path, line, r["video"], frame, label, xyxy, seen)
         rows.setdefault(r["video"], []).append((frame, label, xyxy))
     return {video: VideoBoxes.from_rows(v) for video, v in rows.items()}
-
-
-def _at(where: str | int) -> str:
-    return f"line {where}" if isinstance(where, int) else where
-
-
-def check_reach(
-    path: Path, where: str | int, reach: Reach, earlier: list[tuple[str | int, Reach]]
-) -> None:
-    """Raise unless offset follows onset and the reach neither repeats nor overlaps another.
-
-    `earlier` holds the video's reaches read so far; `where` locates this one in the file.
-    """
-    if reach.offset <= reach.onset:
-        raise InfantFormatError(
-            path, where, f"offset {reach.offset} must come after onset {reach.onset}"
-        )
-    for other_where, other in earlier:
-        if reach.reach == other.reach:
-            raise InfantFormatError(
-                path, where, f"reach id {reach.reach} repeats {_at(other_where)}"
-            )
-        if reach.onset <= other.offset and other.onset <= reach.offset:
-            raise InfantFormatError(
-                path,
-                where,
-                f"frames {reach.onset}-{reach.offset} overlap reach {other.reach} "
-                f"({_at(other_where)}, frames {other.onset}-{other.offset}); annotate simultaneous "
-                "reaches of both hands as one reach with hand 'both'",
-            )
 
 
 def load_reaches(path: str | Path) -> dict[str, tuple[Reach, ...]]:
@@ -295,3 +213,19 @@ def write_dataset(dataset: InfantDataset, directory: str | Path) -> None:
                         f"{v.fps:g}",
                     ]
                 )
+
+
+__all__ = [
+    "BOX_COLUMNS",
+    "REACH_COLUMNS",
+    "VIDEO_COLUMNS",
+    "InfantFormatError",
+    "check_box",
+    "check_reach",
+    "load_boxes",
+    "load_dataset",
+    "load_reaches",
+    "load_videos",
+    "require_label",
+    "write_dataset",
+]
