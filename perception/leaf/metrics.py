@@ -86,7 +86,8 @@ def pose_errors(det: LeafDetection, truth: TruthLeaf) -> dict[str, float]:
         dx, dy, dz: centre error per camera axis [mm]; orientation: geodesic angle between the
         two frames [deg]; midrib, normal: angle between the axes, direction ignored [deg];
         stem_tip_ok, upper_side_ok: 1.0 when the midrib points stem→tip and the normal to the
-        leaf's upper side; stem, tip: keypoint distances [mm]; length, width: size errors [mm].
+        leaf's upper side; stem, tip: keypoint distances [mm]; length, width: size errors [mm];
+        score: the detection's stem/tip confidence.
     """
     d = (det.position - truth.center) * 1000.0
     relative = det.rotation.T @ truth.rotation
@@ -101,6 +102,7 @@ def pose_errors(det: LeafDetection, truth: TruthLeaf) -> dict[str, float]:
         "stem": float(np.linalg.norm(det.stem - truth.stem) * 1000.0),
         "tip": float(np.linalg.norm(det.tip - truth.tip) * 1000.0),
         "length": float((det.dimensions[0] - truth.length) * 1000.0),
+        "score": float(det.score),
         "width": float((det.dimensions[1] - truth.width) * 1000.0),
     }
 

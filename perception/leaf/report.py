@@ -13,6 +13,7 @@ SEED = {
     "mean": {"dx": 8.28, "dy": 14.38, "dz": 15.54, "orientation": 5.3},
     "std": {"dx": 7.46, "dy": 5.46, "dz": 6.69, "orientation": 15.5},
 }
+CONFIDENT = 0.6  # detections at least this sure of their stem side
 ERROR_KEYS = ("dx", "dy", "dz", "orientation", "midrib", "normal", "stem", "tip", "length",
               "width")
 
@@ -29,7 +30,7 @@ def summarize(scores: list[FrameScore]) -> dict[str, object]:
         seen within 70° of face-on), touching_rate
         (leaves touching others of their whorl), false_positive_rate (share of detections);
         per error key mean, std, median and mean_abs (mm or deg); stem_tip_ok and
-        upper_side_ok shares.
+        upper_side_ok shares, and stem_tip_ok among the detections with score >= 0.6.
     """
     total = {k: int(sum(getattr(s, k) for s in scores)) for k in (
         "eligible", "detected", "facing_eligible", "facing_detected", "touching_eligible",
@@ -56,6 +57,10 @@ def summarize(scores: list[FrameScore]) -> dict[str, object]:
     out["errors"] = stats
     for key in ("stem_tip_ok", "upper_side_ok"):
         out[key] = float(np.mean([e[key] for e in errors])) if errors else None
+    sure = [e for e in errors if e.get("score", 0.0) >= CONFIDENT]
+    out["confident_share"] = len(sure) / len(errors) if errors else None
+    sure_ok = [e["stem_tip_ok"] for e in sure]
+    out["stem_tip_ok_confident"] = float(np.mean(sure_ok)) if sure else None
     return out
 
 
@@ -88,6 +93,8 @@ def format_report(summary: dict[str, object], seed_setting: str = "indoor") -> s
         f"{'':>10}   ({summary['false_positives']})",
         f"{'discoloured leaves passed':34}{summary['discoloured_passed']:>10}",
         f"{'stem and tip the right way round':34}{_pct(summary['stem_tip_ok']):>10}",
+        f"{'  of those with score >= 0.6':34}{_pct(summary['stem_tip_ok_confident']):>10}"
+        f"{'':>10}   ({_pct(summary['confident_share'])} of detections)",
         f"{'normal on the upper side':34}{_pct(summary['upper_side_ok']):>10}",
         "",
         f"{'error':14}{'Δx mm':>9}{'Δy mm':>9}{'Δz mm':>9}{'orient °':>10}{'midrib °':>10}"

@@ -53,13 +53,17 @@ def distinct(a: BladeFit, b: BladeFit) -> bool:
     return _angle(turn, a.rotation[:, 0]) > _FOLD_AXIS
 
 
-def one_surface(fit: BladeFit, config: DetectorConfig) -> bool:
+_DEEP_SHARE = 0.5  # a region this smooth (share of split_residual) is not grown again
+
+
+def one_surface(fit: BladeFit, config: DetectorConfig, share: float = 1.0) -> bool:
     """True when a leaf-shaped set of points lies on one smooth surface: it is not split.
 
-    The allowance `split_residual` grows with the D435i's axial noise, σ_z ∝ z², beyond 0.4 m.
+    The allowance, `share` × `split_residual`, grows with the D435i's axial noise, σ_z ∝ z²,
+    beyond 0.4 m.
     """
     depth = float(fit.position[2])
-    return fit.residual <= config.split_residual * max(1.0, (depth / 0.4) ** 2)
+    return fit.residual <= share * config.split_residual * max(1.0, (depth / 0.4) ** 2)
 
 
 class _Splitter:
@@ -102,6 +106,8 @@ class _Splitter:
         """
         cfg = self.config
         deep = level < cfg.split_levels and len(index) >= 2 * cfg.min_cluster_points
+        if level > 0 and fit is not None and one_surface(fit, cfg, _DEEP_SHARE):
+            deep = False  # a region already on one smooth surface is one leaf
         parts = self.split(index, level) if deep else []
         if fit is not None and not self._distinct_parts(parts, len(index)):
             return [Part(fit, index)]
