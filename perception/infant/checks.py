@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from perception.infant.schema import LABEL_ALIASES, LABELS, Reach, known_label
+from perception.infant.schema import LABEL_ALIASES, LABELS, Box, Reach, known_label
 
 
 class InfantFormatError(ValueError):
@@ -31,7 +31,7 @@ def check_box(
     video: str,
     frame: int,
     label: str,
-    xyxy: tuple[float, ...],
+    xyxy: Box,
     seen: dict[tuple[str, int, str], str | int],
 ) -> None:
     """Raise unless the box is finite, non-empty and (hands, infant) alone in its frame.

@@ -14,6 +14,7 @@ from perception.infant.checks import InfantFormatError, check_box, check_reach, 
 from perception.infant.schema import (
     HANDS,
     LABELS,
+    BoxRow,
     InfantDataset,
     Reach,
     VideoBoxes,
@@ -51,8 +52,8 @@ def read_coco(path: str | Path, label_map: dict[str, str] | None = None) -> Infa
 def _coco_boxes(
     path: Path, doc: dict, images: dict, cats: dict, label_map: dict[str, str] | None
 ) -> dict[str, VideoBoxes]:
-    rows: dict[str, list] = {}
-    seen: dict = {}
+    rows: dict[str, list[BoxRow]] = {}
+    seen: dict[tuple[str, int, str], str | int] = {}
     for i, ann in enumerate(doc.get("annotations", [])):
         where = f"annotations[{i}]"
         if ann.get("image_id") not in images or ann.get("category_id") not in cats:

@@ -17,10 +17,12 @@ from perception.infant.schema import (
     HANDS,
     LABELS,
     SEXES,
+    BoxRow,
     InfantDataset,
     Reach,
     VideoBoxes,
     VideoInfo,
+    as_box,
 )
 
 BOX_COLUMNS = ("video", "frame", "label", "x1", "y1", "x2", "y2")
@@ -87,14 +89,14 @@ def _choice(path: Path, line: int, name: str, text: str, choices: tuple[str, ...
 def load_boxes(path: str | Path) -> dict[str, VideoBoxes]:
     """Read boxes.csv: one row per detected box [px]; hands and infant at most once a frame."""
     path = Path(path)
-    rows: dict[str, list] = {}
+    rows: dict[str, list[BoxRow]] = {}
     seen: dict[tuple[str, int, str], str | int] = {}
     for line, r in _rows(path, BOX_COLUMNS):
         if not r["video"]:
             raise InfantFormatError(path, line, "empty video id")
         frame = _int(path, line, "frame", r["frame"])
         label = _choice(path, line, "label", r["label"], LABELS)
-        xyxy = tuple(_float(path, line, k, r[k]) for k in ("x1", "y1", "x2", "y2"))
+        xyxy = as_box(_float(path, line, k, r[k]) for k in ("x1", "y1", "x2", "y2"))
         check_box(path, line, r["video"], frame, label, xyxy, seen)
         rows.setdefault(r["video"], []).append((frame, label, xyxy))
     return {video: VideoBoxes.from_rows(v) for video, v in rows.items()}

@@ -17,9 +17,11 @@ from perception.infant.coco import read_coco, write_coco
 from perception.infant.schema import (
     HANDS,
     LABELS,
+    BoxRow,
     InfantDataset,
     Reach,
     VideoBoxes,
+    as_box,
 )
 
 
@@ -73,7 +75,8 @@ def read_cvat_video(
     except (ET.ParseError, OSError) as e:
         raise InfantFormatError(path, "document", f"not readable XML: {e}") from None
     video = video or root.findtext("meta/task/name") or path.stem
-    rows, seen = [], {}
+    rows: list[BoxRow] = []
+    seen: dict[tuple[str, int, str], str | int] = {}
     for track in root.iter("track"):
         where_track = f"track id={track.get('id')}"
         label = require_label(path, where_track, track.get("label", ""), label_map)
@@ -82,7 +85,7 @@ def read_cvat_video(
             if box.get("outside", "0") == "1":
                 continue
             frame = int(_float_attr(path, where, box, "frame"))
-            xyxy = tuple(_float_attr(path, where, box, k) for k in ("xtl", "ytl", "xbr", "ybr"))
+            xyxy = as_box(_float_attr(path, where, box, k) for k in ("xtl", "ytl", "xbr", "ybr"))
             check_box(path, where, video, frame, label, xyxy, seen)
             rows.append((frame, label, xyxy))
     reaches = _cvat_reaches(path, root, video)

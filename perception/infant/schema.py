@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from typing import TypeAlias
 
 import numpy as np
 
@@ -35,6 +36,18 @@ LABEL_ALIASES = {
     "child": "infant",
 }
 """Label names of annotation exports (lower-cased) understood without a label map."""
+
+
+Box: TypeAlias = tuple[float, float, float, float]
+"""Corners x1, y1, x2, y2 of one box [px]."""
+BoxRow: TypeAlias = tuple[int, str, Box]
+"""(frame, label name, box): one detection as `VideoBoxes.from_rows` reads it."""
+
+
+def as_box(corners: Iterable[float]) -> Box:
+    """The four corners x1, y1, x2, y2 as a `Box`; ValueError unless there are exactly four."""
+    x1, y1, x2, y2 = corners
+    return (x1, y1, x2, y2)
 
 
 def known_label(name: str, label_map: dict[str, str] | None = None) -> str | None:
@@ -130,7 +143,7 @@ class VideoBoxes:
         return VideoBoxes(np.zeros(0, int), np.zeros(0, int), np.zeros((0, 4)))
 
     @staticmethod
-    def from_rows(rows: Iterable[tuple[int, str, tuple[float, float, float, float]]]) -> VideoBoxes:
+    def from_rows(rows: Iterable[BoxRow]) -> VideoBoxes:
         """Build from (frame, label name, (x1, y1, x2, y2)) rows, sorted by frame then label."""
         rows = sorted(rows, key=lambda r: (r[0], LABELS.index(r[1])))
         if not rows:

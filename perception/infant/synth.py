@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from perception.infant import synth_camera as cam
-from perception.infant.schema import InfantDataset, Reach, VideoBoxes, VideoInfo
+from perception.infant.schema import BoxRow, InfantDataset, Reach, VideoBoxes, VideoInfo, as_box
 from perception.infant.synth_motion import motor_profile
 from perception.infant.synth_video import HAND_RADIUS_M, PALM_M, VideoPlan, annotate, build_timeline
 
@@ -158,7 +158,7 @@ def render(
     config: SynthConfig,
     has_distractor: bool,
     rng: np.random.Generator,
-) -> list[tuple[int, str, tuple[float, ...]]]:
+) -> list[BoxRow]:
     """Boxes of every frame as (frame, label, xyxy [px]) rows, missed detections left out."""
     times = np.arange(int(tl.end_s * plan.fps) + 1) / plan.fps
     hands = [tl.hands[h].at(times) for h in range(2)]
@@ -181,24 +181,24 @@ def render(
     box[_hidden(in_hand, 0.6, rng)] = np.nan
     tracks["object"] = box
     tracks["infant"] = cam.detector_noise(cam.infant_boxes(camera, len(times)), 0.015, rng)
-    rows = []
+    rows: list[BoxRow] = []
     for label, boxes in tracks.items():
         for f in np.flatnonzero(np.isfinite(boxes).all(axis=1)):
             xyxy = boxes[f] + np.tile(shake[f], 2)
-            rows.append((int(f), label, tuple(float(round(x, 2)) for x in xyxy)))
+            rows.append((int(f), label, as_box(float(round(x, 2)) for x in xyxy)))
     if has_distractor:
         rows += _distractor_rows(camera, len(times), rng)
     return rows
 
 
-def _distractor_rows(camera: cam.Camera, n: int, rng: np.random.Generator) -> list:
+def _distractor_rows(camera: cam.Camera, n: int, rng: np.random.Generator) -> list[BoxRow]:
     """A second toy lying still on the floor beside the infant."""
     p = np.array([rng.choice([-1, 1]) * rng.uniform(0.2, 0.3), -0.25, rng.uniform(0.05, 0.3)])
     boxes = _detect(
         camera, np.broadcast_to(p, (n, 3)), rng.uniform(0.02, 0.05), 1.0, 0.03, 0.05, rng
     )
     return [
-        (int(f), "object", tuple(float(round(x, 2)) for x in boxes[f]))
+        (int(f), "object", as_box(float(round(x, 2)) for x in boxes[f]))
         for f in np.flatnonzero(np.isfinite(boxes).all(axis=1))
     ]
 
