@@ -92,21 +92,16 @@ def read_cvat_video(
     return InfantDataset({video: VideoBoxes.from_rows(rows)}, {video: reaches} if reaches else {})
 
 
-def _close_gap(track: ET.Element, previous: tuple[int, dict] | None, frame: int | None) -> None:
+def _close_gap(
+    track: ET.Element, previous: tuple[int, dict[str, str]] | None, frame: int | None
+) -> None:
     """Mark the track outside after its previous box when the next box skips frames.
 
     CVAT does the same, so that it does not interpolate across a missed detection.
     """
     if previous is not None and (frame is None or frame > previous[0] + 1):
-        ET.SubElement(
-            track,
-            "box",
-            frame=str(previous[0] + 1),
-            outside="1",
-            occluded="0",
-            keyframe="1",
-            **previous[1],
-        )
+        attrib = {"frame": str(previous[0] + 1), "outside": "1", "occluded": "0", "keyframe": "1"}
+        ET.SubElement(track, "box", {**attrib, **previous[1]})
 
 
 def write_cvat_video(dataset: InfantDataset, video: str, path: str | Path) -> None:
@@ -121,7 +116,7 @@ def write_cvat_video(dataset: InfantDataset, video: str, path: str | Path) -> No
     boxes = dataset.boxes.get(video, VideoBoxes.empty())
     tracks: dict[tuple[str, int], ET.Element] = {}
     slot: dict[tuple[int, str], int] = {}
-    last: dict[tuple[str, int], tuple[int, dict]] = {}
+    last: dict[tuple[str, int], tuple[int, dict[str, str]]] = {}
     for frame, label_i, xyxy in zip(boxes.frame.tolist(), boxes.label, boxes.xyxy_px, strict=True):
         label = LABELS[label_i]
         k = slot.get((frame, label), 0)
@@ -132,15 +127,8 @@ def write_cvat_video(dataset: InfantDataset, video: str, path: str | Path) -> No
             n: repr(float(v)) for n, v in zip(("xtl", "ytl", "xbr", "ybr"), xyxy, strict=True)
         }
         _close_gap(tracks[(label, k)], last.get((label, k)), frame)
-        ET.SubElement(
-            tracks[(label, k)],
-            "box",
-            frame=str(frame),
-            outside="0",
-            occluded="0",
-            keyframe="1",
-            **corners,
-        )
+        attrib = {"frame": str(frame), "outside": "0", "occluded": "0", "keyframe": "1"}
+        ET.SubElement(tracks[(label, k)], "box", {**attrib, **corners})
         last[(label, k)] = (frame, corners)
     for key, previous in last.items():
         _close_gap(tracks[key], previous, None)
