@@ -9,6 +9,7 @@ hand accuracy are over matched reaches; segment metrics treat frames labelled by
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -65,17 +66,26 @@ def frame_metrics(
     }
 
 
-def per_hand_metrics(sequences: list[VideoSequence], scores: list[VideoScores]) -> dict | None:
+def _hand_reach_score(s: VideoScores, h: int, per_hand_phase: bool) -> np.ndarray:
+    """(T,) score that hand `h` reaches: 1 - its own P(NoR), or P(reach) * P(hand h)."""
+    if per_hand_phase:
+        assert s.hand_phase_prob is not None, "every video scored by the same model"
+        return 1 - s.hand_phase_prob[:, h, NOR]
+    assert s.hand_prob is not None, "every video scored by the same model"
+    return (1 - s.phase_prob[:, NOR]) * s.hand_prob[:, h]
+
+
+def per_hand_metrics(
+    sequences: list[VideoSequence], scores: list[VideoScores]
+) -> dict[str, dict[str, float]] | None:
     """Precision, recall and AUC of each hand's own reach decision (the seed's Table 2.7 rows)."""
     if any(s.hand_phase_prob is None and s.hand_prob is None for s in scores):
         return None
+    per_hand_phase = scores[0].hand_phase_prob is not None
     out = {}
     for h, name in enumerate(("left", "right")):
         truth = np.concatenate([q.targets.hand_phase[:, h] != NOR for q in sequences])
-        if scores[0].hand_phase_prob is not None:
-            score = np.concatenate([1 - s.hand_phase_prob[:, h, NOR] for s in scores])
-        else:
-            score = np.concatenate([(1 - s.phase_prob[:, NOR]) * s.hand_prob[:, h] for s in scores])
+        score = np.concatenate([_hand_reach_score(s, h, per_hand_phase) for s in scores])
         p, r = M.precision_recall(truth, score > 0.5)
         out[name] = {"precision": p, "recall": r, "auc": M.roc_auc(truth, score)}
     return out
@@ -139,14 +149,17 @@ def evaluate(
     reaches: list[tuple[Reach, ...]],
     scores: list[VideoScores],
     config: DecodeConfig,
-) -> dict:
+) -> dict[str, Any]:
     """Every metric of a set of videos, with the reaches decoded from the scores."""
     true = [_true_reaches(q, r) for q, r in zip(sequences, reaches, strict=True)]
     pred = [
         decode_video(s.phase_prob, s.hand_prob, q.features.distance, q.features.iou, config)
         for q, s in zip(sequences, scores, strict=True)
     ]
-    out = {"videos": len(sequences), "frames": int(sum(len(q.x) for q in sequences))}
+    out: dict[str, Any] = {
+        "videos": len(sequences),
+        "frames": int(sum(len(q.x) for q in sequences)),
+    }
     out.update(
         frame_metrics(
             np.concatenate([q.targets.phase for q in sequences]),

@@ -8,6 +8,7 @@ fit on the training subjects. Pure numpy.
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -69,31 +70,30 @@ def rule_scores(seq: VideoSequence, config: KeyframeConfig) -> VideoScores:
 
 def evaluate_rules(
     dataset: InfantDataset, features: FeatureConfig | None = None, split: SplitConfig | None = None
-) -> dict:
+) -> dict[str, Any]:
     """A report shaped like `pipeline.fit_and_report`'s for the rules alone."""
     features, split = features or FeatureConfig(), split or SplitConfig()
     videos = split_videos(dataset, split)
     seqs = {name: prepare(dataset.subset(v), features) for name, v in videos.items() if v}
     config = fit_keyframes(seqs["train"], dataset)
-    report = {
-        "model": "rules (Sec. 2.3.1)",
-        "params": 0,
-        "train_time_s": 0.0,
-        "epochs_run": 0,
-        "best_epoch": 0,
-        "iou_threshold": config.iou_threshold,
-        "splits": {},
-    }
+    model = "rules (Sec. 2.3.1)"
+    splits: dict[str, dict[str, Any]] = {}
     for name in SPLIT_NAMES:
         if name in seqs:
             scores = [rule_scores(s, config) for s in seqs[name]]
-            report["splits"][name] = evaluate(
+            splits[name] = evaluate(
                 seqs[name],
                 [dataset.reaches.get(s.video, ()) for s in seqs[name]],
                 scores,
                 DecodeConfig(keyframe_scores=False, keyframes=config),
             )
-            report["splits"][name].update(
-                model=report["model"], split=name, params=0, inference_ms_per_frame=None
-            )
-    return report
+            splits[name].update(model=model, split=name, params=0, inference_ms_per_frame=None)
+    return {
+        "model": model,
+        "params": 0,
+        "train_time_s": 0.0,
+        "epochs_run": 0,
+        "best_epoch": 0,
+        "iou_threshold": config.iou_threshold,
+        "splits": splits,
+    }
