@@ -163,7 +163,8 @@ def contact_ious(
         distance_iou: Per video, the (T, 2) distance and IoU features.
         reaches: Per video, (onset, offset, hand) with frames relative to the video's first.
     """
-    at, before = [], []
+    at: list[float] = []
+    before: list[float] = []
     for (distance, iou), rs in zip(distance_iou, reaches, strict=True):
         for a, b, hand in rs:
             _, series = _hand_series(distance, iou, hand)

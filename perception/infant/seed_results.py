@@ -55,7 +55,7 @@ TABLE_2_5 = {
 }
 """Table 2.5: E-BabyNet against the baselines (implementation phase)."""
 
-TABLE_2_6 = [
+TABLE_2_6: list[dict[str, float | None]] = [
     {
         "batch": 16,
         "hidden": 30,
@@ -137,7 +137,7 @@ TABLE_2_7 = {
 """Table 2.7: E-BabyNet on the held-out final set (109 reaches)."""
 
 
-def seed_sweep_row(batch: int | None, hidden: int) -> dict | None:
+def seed_sweep_row(batch: int | None, hidden: int) -> dict[str, float | None] | None:
     """The Table 2.6 row with this batch size and hidden size, if the seed reports one."""
     for row in TABLE_2_6:
         if row["batch"] == batch and row["hidden"] == hidden:

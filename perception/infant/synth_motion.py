@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 SUBMOVEMENT_S = 0.2
 """Typical duration of one submovement [s]."""
@@ -38,7 +39,7 @@ class Track:
     durations_s: list[float] = field(default_factory=list)
     displacements: list[np.ndarray] = field(default_factory=list)
 
-    def add(self, onset_s: float, duration_s: float, displacement: np.ndarray) -> None:
+    def add(self, onset_s: float, duration_s: float, displacement: ArrayLike) -> None:
         """Append a submovement starting at `onset_s` [s] lasting `duration_s` [s]."""
         if duration_s <= 0:
             raise ValueError(f"submovement duration must be > 0 [s], got {duration_s}")
