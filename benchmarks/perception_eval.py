@@ -92,8 +92,7 @@ def _truths(scene, T_world_camera: np.ndarray, labels, depth, segmentation, K) -
     T_cw = np.linalg.inv(T_world_camera)
     R, t = T_cw[:3, :3], T_cw[:3, 3]
     seen = np.unique(labels[labels >= 0])
-    # All leaves, then the seen ones: the registry's `leaves` subset argument is not used here.
-    visible = scene.leaves.visible_fraction(segmentation, K, T_world_camera, scene.data)[seen]
+    visible = scene.leaves.visible_fraction(segmentation, K, T_world_camera, scene.data, seen)
     branch = np.array([leaf.branch for leaf in scene.tree.leaves])
     touching = _touching(labels, depth, branch)
     all_truths = scene.leaves.ground_truth(scene.data)

@@ -107,9 +107,41 @@ def normals(points: np.ndarray, graph: NeighbourGraph) -> tuple[np.ndarray, np.n
         for b in range(a, 3):
             cov[:, a, b] = np.bincount(src, q[:, a] * q[:, b], n) / count - mean[:, a] * mean[:, b]
             cov[:, b, a] = cov[:, a, b]
-    w, v = np.linalg.eigh(cov)
-    variation = w[:, 0] / np.maximum(w.sum(axis=1), 1e-18)
-    return v[:, :, 0], variation
+    smallest, normal = smallest_eigenpairs(cov)
+    variation = smallest / np.maximum(np.trace(cov, axis1=1, axis2=2), 1e-18)
+    return normal, np.clip(variation, 0.0, 1.0)
+
+
+def smallest_eigenpairs(cov: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Smallest eigenvalue and its unit eigenvector of many symmetric 3 × 3 matrices.
+
+    Closed form (the trigonometric solution of the characteristic cubic, then the cross
+    product of two rows of A - λI), several times faster than `np.linalg.eigh` on (N, 3, 3).
+
+    Args:
+        cov: (N, 3, 3) symmetric positive semi-definite matrices.
+
+    Returns:
+        (N,) smallest eigenvalues and (N, 3) unit eigenvectors (sign arbitrary).
+    """
+    q = np.trace(cov, axis1=1, axis2=2) / 3.0
+    off = cov[:, 0, 1] ** 2 + cov[:, 0, 2] ** 2 + cov[:, 1, 2] ** 2
+    diag = (cov[:, 0, 0] - q) ** 2 + (cov[:, 1, 1] - q) ** 2 + (cov[:, 2, 2] - q) ** 2
+    p = np.sqrt(np.maximum((diag + 2.0 * off) / 6.0, 1e-300))
+    eye = np.eye(3)[None]
+    b = (cov - q[:, None, None] * eye) / p[:, None, None]
+    r = np.clip(np.linalg.det(b) / 2.0, -1.0, 1.0)
+    smallest = q + 2.0 * p * np.cos(np.arccos(r) / 3.0 + 2.0 * np.pi / 3.0)
+    m = cov - smallest[:, None, None] * eye
+    candidates = np.stack([np.cross(m[:, 0], m[:, 1]), np.cross(m[:, 0], m[:, 2]),
+                           np.cross(m[:, 1], m[:, 2])], axis=1)
+    norms = np.linalg.norm(candidates, axis=2)
+    best = np.argmax(norms, axis=1)
+    rows = np.arange(len(cov))
+    vector = candidates[rows, best] / np.maximum(norms[rows, best], 1e-300)[:, None]
+    flat = norms[rows, best] < 1e-30  # isotropic or degenerate: any direction will do
+    vector[flat] = [0.0, 0.0, 1.0]
+    return np.maximum(smallest, 0.0), vector
 
 
 class SurfaceGraph:
@@ -182,6 +214,7 @@ def grow_regions(
 def _attach(labels: np.ndarray, pairs: np.ndarray, rings: int = 8) -> np.ndarray:
     """Gives unlabelled points the label of a labelled neighbour, one graph ring at a time."""
     labels = labels.copy()
+    pairs = pairs[(labels[pairs[:, 0]] < 0) | (labels[pairs[:, 1]] < 0)]  # the rest never move
     for _ in range(rings):
         moved = False
         for a, b in ((0, 1), (1, 0)):

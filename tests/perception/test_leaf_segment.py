@@ -90,3 +90,19 @@ def test_cluster_spreads_of_a_rectangle():
     spread = cluster_spreads(pts, np.zeros(4000, int), 1)[0]
     np.testing.assert_allclose(spread[:2], [0.08 / np.sqrt(12), 0.04 / np.sqrt(12)], rtol=0.05)
     assert spread[2] < 1e-9
+
+
+def test_closed_form_eigenpairs_match_numpy():
+    from perception.leaf.segment import smallest_eigenpairs
+
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=(500, 3, 3))
+    cov = a @ a.transpose(0, 2, 1)
+    cov[:5] = np.diag([1.0, 2.0, 0.0])  # a perfect plane
+    cov[5] = np.eye(3)  # isotropic: any vector
+    values, vectors = np.linalg.eigh(cov)
+    smallest, vector = smallest_eigenpairs(cov)
+    np.testing.assert_allclose(smallest, values[:, 0], atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(vector, axis=1), 1.0)
+    aligned = np.abs(np.einsum("ij,ij->i", vector, vectors[:, :, 0]))
+    assert np.all(aligned[6:] > 1 - 1e-9) and np.all(aligned[:5] > 1 - 1e-9)
