@@ -216,7 +216,7 @@ def _add_world(root: mjcf.RootElement, config: SceneConfig) -> None:
                                rgb1=[0.42, 0.38, 0.32], rgb2=[0.36, 0.33, 0.28],
                                width=512, height=512)
     root.asset.add("material", name="floor", texture=floor_tex, texrepeat=[8, 8], reflectance=0.0)
-    root.worldbody.add("geom", name="ground", type="plane", size=[20, 20, 0.1], material="floor",
+    root.worldbody.add("geom", name="ground", type="plane", size=[20, 20, 2.0], material="floor",
                        contype=collision.GROUND_CONTYPE, conaffinity=collision.GROUND_CONAFFINITY)
     root.worldbody.add("light", name="sun", pos=[1.0, -1.0, 4.0], dir=[-0.2, 0.2, -1.0],
                        directional=True, diffuse=[0.6, 0.6, 0.6], castshadow=False)
