@@ -41,21 +41,27 @@ def frames(n_frames: int, seed: int) -> list[tuple[np.ndarray, np.ndarray, float
 
 
 def time_detector(clouds, config: DetectorConfig, repeats: int) -> dict:
-    """Median seconds per frame and per stage; each frame's best of `repeats` runs."""
-    totals, stages, points = [], {s: [] for s in STAGES}, []
+    """Median seconds per frame and per stage; each frame's best of `repeats` runs.
+
+    Wall-clock and CPU (process) time are both kept: on a shared machine the CPU time is the
+    steadier measure of the detector's own work.
+    """
+    totals, cpu, stages, points = [], [], {s: [] for s in STAGES}, []
     for pts, rgb, _ in clouds:
         best = None
         for _ in range(repeats):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             trace = detect_leaves_traced(pts, rgb, config)
-            elapsed = time.perf_counter() - start
+            elapsed, used = time.perf_counter() - start, time.process_time() - start_cpu
             if best is None or elapsed < best[0]:
-                best = (elapsed, trace)
+                best = (elapsed, trace, used)
         totals.append(best[0])
+        cpu.append(best[2])
         for stage in STAGES:
             stages[stage].append(best[1].seconds.get(stage, 0.0))
         points.append(best[1].counts.get("cut", 0))
     return {"median_seconds": float(np.median(totals)), "mean_seconds": float(np.mean(totals)),
+            "median_cpu_seconds": float(np.median(cpu)),
             "max_seconds": float(np.max(totals)), "points_in": int(np.median([len(c[0]) for c in
                                                                              clouds])),
             "points_after_cut": int(np.median(points)),
@@ -126,7 +132,8 @@ def format_report(result: dict) -> str:
     lines = [
         f"detect_leaves on {result['frames']} twin frames (848 x 480, one thread, "
         f"{result['machine']['processor']}): median {1000 * det['median_seconds']:.1f} ms, "
-        f"mean {1000 * det['mean_seconds']:.1f} ms, max {1000 * det['max_seconds']:.1f} ms "
+        f"mean {1000 * det['mean_seconds']:.1f} ms, max {1000 * det['max_seconds']:.1f} ms, "
+        f"median CPU time {1000 * det['median_cpu_seconds']:.1f} ms "
         f"(seed: {result['seed_mean_seconds']:.1f} s mean)",
         f"points in {det['points_in']}, after the cut {det['points_after_cut']} (medians)",
         "stage medians [ms]: " + ", ".join(
