@@ -104,20 +104,31 @@ def detect_leaves_traced(
     return trace
 
 
+def _fit_clusters(pts, labels, n_clusters, bounds, config, wood):
+    """Blade fits of every cluster that could hold a leaf, in one batch.
+
+    Clusters with too few points, or far shorter or narrower than any leaf (petioles, twigs,
+    slivers), are not fitted.
+
+    Returns:
+        The ids of the fitted clusters and their fits.
+    """
+    spread = cluster_spreads(pts, labels, n_clusters) if n_clusters else np.zeros((0, 3))
+    small = (4 * spread[:, 0] < 0.6 * config.length[0]) | (4 * spread[:, 1] < 0.6 * config.width[0])
+    ids = np.flatnonzero((np.diff(bounds) >= config.min_cluster_points) & ~small)
+    remap = np.full(n_clusters + 1, -1)  # the extra entry maps noise (-1) to -1
+    remap[ids] = np.arange(len(ids))
+    chosen = remap[labels] >= 0
+    return ids, fit_blades(pts[chosen], remap[labels[chosen]], len(ids), config, wood=wood)
+
+
 def _leaves(pts, graph, labels, off_color, wood, config) -> list[LeafDetection]:
     """Fits every cluster, splits merged whorls, keeps what passes the leaf filters."""
     n_clusters = int(labels.max(initial=-1)) + 1
     order = np.argsort(labels, kind="stable")
     bounds = np.searchsorted(labels[order], np.arange(n_clusters + 1))
-    spread = cluster_spreads(pts, labels, n_clusters) if n_clusters else np.zeros((0, 3))
-    # Clusters far shorter or narrower than any leaf (petioles, twigs, slivers) are not fitted.
-    small = (4 * spread[:, 0] < 0.6 * config.length[0]) | (4 * spread[:, 1] < 0.6 * config.width[0])
-    ids = np.flatnonzero((np.diff(bounds) >= config.min_cluster_points) & ~small)
-    remap = np.full(n_clusters + 1, -1)
-    remap[ids] = np.arange(len(ids))
-    chosen = remap[labels] >= 0
-    fits = fit_blades(pts[chosen], remap[labels[chosen]], len(ids), config, wood=wood)
-    edges = ClusterEdges(graph, labels, n_clusters) if config.split_radius <= config.eps else None
+    ids, fits = _fit_clusters(pts, labels, n_clusters, bounds, config, wood)
+    edges: ClusterEdges | None = None  # grouped on the first split that reuses the graph
     out: list[LeafDetection] = []
     for k, fit in zip(ids, fits, strict=True):
         members = order[bounds[k]:bounds[k + 1]]
@@ -126,6 +137,8 @@ def _leaves(pts, graph, labels, off_color, wood, config) -> list[LeafDetection]:
         if not config.split_whorls or (whole is not None and one_surface(whole, config)):
             parts = [Part(whole, np.arange(len(cluster)))] if whole is not None else []
         else:
+            if edges is None and config.split_radius <= config.eps:
+                edges = ClusterEdges(graph, labels, n_clusters)
             sub = edges.subgraph(int(k), members) if edges is not None else None
             parts = split_cluster(cluster, whole, config, sub, wood)
         for part in parts:
