@@ -116,7 +116,7 @@ class DetectorConfig:
     split_radius: float = 0.006
     split_angle: float = 12.0
     split_variation: float = 3.0
-    split_levels: int = 3
+    split_levels: int = 2
     petiole_width: float = 0.007
     petiole_length: float = 0.012
     normal_sign: str = "fold"
