@@ -100,6 +100,26 @@ def growth(clouds, config: DetectorConfig, shares=(0.125, 0.25, 0.5, 1.0), seed:
     return {"rows": rows, "exponent": exponent}
 
 
+def calibration(repeats: int = 7) -> float:
+    """Median seconds of a fixed NumPy/SciPy workload, to compare machines and moments.
+
+    A shared machine's speed drifts; the detector's times scale roughly with this one.
+    """
+    from scipy.spatial import cKDTree
+
+    rng = np.random.default_rng(0)
+    points = rng.uniform(0.0, 0.3, (20000, 3))
+    values = rng.random(500000)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        cKDTree(points).query_pairs(0.006, output_type="ndarray")
+        np.sort(values)
+        np.bincount(rng.integers(0, 1000, 200000), minlength=1000)
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
 def run(n_frames: int, seed: int, repeats: int, published_frames: int) -> dict:
     """The benchmark: results dict (see the module docstring)."""
     clouds = frames(n_frames, seed)
@@ -123,6 +143,7 @@ def run(n_frames: int, seed: int, repeats: int, published_frames: int) -> dict:
                                       "ratio": seed_exact["median_seconds"]
                                       / fast_one["median_seconds"]},
         "seed_mean_seconds": SEED_SECONDS,
+        "calibration_seconds": calibration(),
     }
 
 
@@ -136,6 +157,8 @@ def format_report(result: dict) -> str:
         f"median CPU time {1000 * det['median_cpu_seconds']:.1f} ms "
         f"(seed: {result['seed_mean_seconds']:.1f} s mean)",
         f"points in {det['points_in']}, after the cut {det['points_after_cut']} (medians)",
+        f"calibration workload {1000 * result['calibration_seconds']:.1f} ms (to compare "
+        "machines: times scale with it)",
         "stage medians [ms]: " + ", ".join(
             f"{k} {1000 * v:.1f}" for k, v in det["stage_median_seconds"].items()),
         "growth with the number of points: " + ", ".join(
