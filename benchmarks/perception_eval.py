@@ -211,8 +211,10 @@ def format_search(rows: list[dict]) -> str:
             text = "".join(f"{_cell(r):>13}" for r in cells)
             lines.append(f"{eps * 1000:>20.0f}{text}")
         best = best_row(mine)
-        lines.append(f"best (most found with at most {MAX_FP:.0%} false positives): eps "
-                     f"{best['eps'] * 1000:.0f} mm, MinPoints {best['min_points']}")
+        lines.append(f"best (most found, within {TIE:.0%}, at most {MAX_FP:.0%} false "
+                     f"positives, smallest eps): eps {best['eps'] * 1000:.0f} mm, MinPoints "
+                     f"{best['min_points']} ({_cell(best)}, {1000 * best['median_seconds']:.0f} "
+                     "ms per frame)")
         lines.append("")
     return "\n".join(lines)
 
@@ -220,16 +222,20 @@ def format_search(rows: list[dict]) -> str:
 MAX_FP = 0.10  # the target's false-positive share
 
 
+TIE = 0.01  # detection rates this close count as equal (a few views per band)
+
+
 def best_row(rows: list[dict]) -> dict:
     """The search row that finds most leaves with at most MAX_FP false positives.
 
-    Ties go to fewer false positives, then to the smaller eps (a faster neighbour search).
+    Rows within TIE of the most found count as ties; of those the smallest eps wins (the
+    neighbour search grows with eps²), then the fewest false positives.
     """
-    def key(row: dict) -> tuple[float, float, float]:
-        det, fp = row["detection_rate"] or 0.0, row["false_positive_rate"] or 0.0
-        return (det if fp <= MAX_FP else -1.0, -round(fp, 3), -row["eps"])
-
-    return max(rows, key=key)
+    ok = [r for r in rows if (r["false_positive_rate"] or 0.0) <= MAX_FP] or rows
+    top = max(r["detection_rate"] or 0.0 for r in ok)
+    ties = [r for r in ok if (r["detection_rate"] or 0.0) >= top - TIE - 1e-9]
+    return min(ties, key=lambda r: (r["eps"], r["false_positive_rate"] or 0.0,
+                                    -(r["detection_rate"] or 0.0)))
 
 
 def _cell(row: dict) -> str:
