@@ -80,8 +80,9 @@ def _ik_position(model, data, qpos_index, dofs, site, target, q, iterations=8, d
 def physics_speed(scene, seconds: float, chunk: int = 100) -> dict[str, float]:
     """Steps the scene with the arm sweeping through the leaves; returns speed and contacts.
 
-    Besides the whole run's real-time factor, the fastest `chunk`-step stretch is reported: on a
-    shared machine it is the figure least disturbed by other processes.
+    Only `mj_step` is timed (the contact bookkeeping of this benchmark is not physics). Besides
+    the whole run's real-time factor, the fastest `chunk`-step stretch is reported: on a shared
+    machine it is the figure least disturbed by other processes.
     """
     import mujoco
 
@@ -89,20 +90,18 @@ def physics_speed(scene, seconds: float, chunk: int = 100) -> dict[str, float]:
     n = int(seconds / model.opt.timestep)
     targets = canopy_sweep_targets(scene, np.arange(n) * model.opt.timestep)
     leaf_geoms = scene.leaves.leaf_of_geom >= 0
-    touching, chunk_times = 0, []
-    start = chunk_start = time.perf_counter()
+    step_times = np.empty(n)
+    touching = 0
     for k in range(n):
         data.ctrl[scene.arm_ctrl_index] = targets[k]
+        start = time.perf_counter()
         mujoco.mj_step(model, data)
+        step_times[k] = time.perf_counter() - start
         touching += int(np.any(leaf_geoms[data.contact.geom[: data.ncon]]))
-        if (k + 1) % chunk == 0:
-            now = time.perf_counter()
-            chunk_times.append(now - chunk_start)
-            chunk_start = now
-    wall = time.perf_counter() - start
-    best = chunk * model.opt.timestep / min(chunk_times) if chunk_times else float("nan")
-    return {"realtime_factor": seconds / wall, "realtime_factor_best_chunk": best,
-            "steps_per_s": n / wall, "share_of_steps_touching_leaves": touching / n}
+    chunks = step_times[: n - n % chunk].reshape(-1, chunk).sum(axis=1)
+    best = chunk * model.opt.timestep / chunks.min() if len(chunks) else float("nan")
+    return {"realtime_factor": seconds / step_times.sum(), "realtime_factor_best_chunk": best,
+            "steps_per_s": n / step_times.sum(), "share_of_steps_touching_leaves": touching / n}
 
 
 def depth_fps(scene, frames: int) -> dict[str, float]:

@@ -40,9 +40,10 @@ class SceneConfig:
         standoff: distance from the wrist camera to the nearest leaf it sees [m]; None: 0.25
             indoors (seed: 0.2-0.3 m), 0.35 in the field (seed: 0.2-0.5 m).
         tree_yaw: the tree's rotation about its trunk [rad]; None draws it from the seed.
-        dynamic_radius: leaves closer than this to the arm base bend on hinged petioles [m];
-            the others are static geoms of their branch.
-        max_dynamic_leaves: at most this many dynamic leaves (the nearest).
+        dynamic_radius: only leaves closer than this to the arm base (its reach with the
+            end-effector) may bend on hinged petioles [m]; the others are static geoms.
+        max_dynamic_leaves: at most this many dynamic leaves: those nearest the work point,
+            where the wrist camera's axis meets the canopy (the leaves the arm will approach).
         n_pool: free bodies kept for severed leaves.
         joint5_real_limit: limit joint_5 to the real arm's 65-295 deg instead of continuous.
         timestep: physics step [s].
@@ -56,7 +57,7 @@ class SceneConfig:
     standoff: float | None = None
     tree_yaw: float | None = None
     dynamic_radius: float = 1.1
-    max_dynamic_leaves: int = 80
+    max_dynamic_leaves: int = 60
     n_pool: int = 8
     joint5_real_limit: bool = False
     timestep: float = 0.002
@@ -189,7 +190,7 @@ def build_scene(config: SceneConfig | None = None, seed: int = 0) -> Scene:
     T_world_camera = _start_camera_pose(root, config)
     yaw = float(rng.uniform(-np.pi, np.pi)) if config.tree_yaw is None else config.tree_yaw
     T_world_tree = place_tree(tree, T_world_camera, config.camera_standoff, yaw)
-    dynamic = _dynamic_leaves(tree, T_world_tree, config)
+    dynamic = _dynamic_leaves(tree, T_world_tree, T_world_camera, config)
     add_tree(root, tree, T_world_tree[:3, 3], yaw, dynamic, n_pool=config.n_pool)
     model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
     data = mujoco.MjData(model)
@@ -235,13 +236,27 @@ def _start_camera_pose(root: mjcf.RootElement, config: SceneConfig) -> np.ndarra
     return pose_of_camera(data, model.camera(names.depth_camera).id)
 
 
-def _dynamic_leaves(tree: TreeSpec, T_world_tree: np.ndarray, config: SceneConfig) -> np.ndarray:
-    """Marks the leaves within reach of the arm (at most `max_dynamic_leaves`, nearest first)."""
+def _dynamic_leaves(
+    tree: TreeSpec, T_world_tree: np.ndarray, T_world_camera: np.ndarray, config: SceneConfig
+) -> np.ndarray:
+    """Marks the leaves on hinged petioles: within the arm's reach, those in view first.
+
+    The leaves the wrist camera sees are the ones the detector reports and the arm approaches,
+    so in-reach leaves inside the camera's field of view come first, then the others nearest
+    the work point (on the camera's axis 0.1 m beyond the standoff).
+    """
+    R, t = T_world_tree[:3, :3], T_world_tree[:3, 3]
+    centers_world = np.array([leaf.center for leaf in tree.leaves]) @ R.T + t
     p_world_base = np.array([0.409, 0.0, HUSKY_BASE_HEIGHT + 0.251])
-    p_tree_base = np.linalg.inv(T_world_tree) @ np.append(p_world_base, 1.0)
-    centers = np.array([leaf.center for leaf in tree.leaves])
-    distance = np.linalg.norm(centers - p_tree_base[:3], axis=1)
-    order = np.argsort(distance)[: config.max_dynamic_leaves]
+    in_reach = np.linalg.norm(centers_world - p_world_base, axis=1) < config.dynamic_radius
+    p_cam = (centers_world - T_world_camera[:3, 3]) @ T_world_camera[:3, :3]
+    depth = np.maximum(p_cam[:, 2], 1e-9)
+    in_view = (p_cam[:, 2] > 0) & (np.abs(p_cam[:, 0]) < depth * np.tan(np.deg2rad(45.0))) & (
+        np.abs(p_cam[:, 1]) < depth * np.tan(np.deg2rad(29.5)))
+    work_point = T_world_camera[:3, 3] + (config.camera_standoff + 0.1) * T_world_camera[:3, 2]
+    distance = np.linalg.norm(centers_world - work_point, axis=1)
+    rank = np.where(in_reach, distance - 100.0 * in_view, np.inf)
+    order = np.argsort(rank)[: config.max_dynamic_leaves]
     dynamic = np.zeros(len(tree.leaves), dtype=bool)
-    dynamic[order[distance[order] < config.dynamic_radius]] = True
+    dynamic[order[np.isfinite(rank[order])]] = True
     return dynamic
