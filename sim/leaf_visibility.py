@@ -11,36 +11,9 @@ as OpenCV: x right, y down, z forward.
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 
 SELF_OCCLUSION_TOLERANCE = 0.004  # [m] depth margin: a few mm covers the blade's own curvature
-
-
-def mujoco_intrinsics(model: mujoco.MjModel, camera: int | str, width: int, height: int):
-    """Pinhole intrinsics of a MuJoCo camera rendered at width × height.
-
-    Returns:
-        K (3, 3) [px]; square pixels, principal point at the image centre.
-    """
-    cam_id = model.camera(camera).id
-    fy = 0.5 * height / np.tan(0.5 * np.deg2rad(model.cam_fovy[cam_id]))
-    return np.array([[fy, 0.0, 0.5 * width], [0.0, fy, 0.5 * height], [0.0, 0.0, 1.0]])
-
-
-def mujoco_camera_pose_cv(data: mujoco.MjData, camera: int | str) -> np.ndarray:
-    """T_world_cam (4, 4) of a MuJoCo camera in the OpenCV convention (z forward, y down)."""
-    cam = data.camera(camera)
-    T = np.eye(4)
-    T[:3, :3] = cam.xmat.reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
-    T[:3, 3] = cam.xpos
-    return T
-
-
-def geom_segmentation(seg: np.ndarray) -> np.ndarray:
-    """(H, W) geom ids from mujoco.Renderer's (H, W, 2) segmentation; -1 where no geom."""
-    ids = seg[..., 0].astype(np.int64)
-    return np.where(seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM), ids, -1)
 
 
 def project_samples(points_world, normals_world, areas, K, T_world_cam):

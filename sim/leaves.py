@@ -131,7 +131,7 @@ class LeafRegistry(PoolMixin):
 
         Args:
             segmentation: (H, W) geom ids of the rendered view, -1 where no geom (see
-                `sim.leaf_visibility.geom_segmentation`).
+                `sim.camera.DepthRenderer`).
             K: (3, 3) intrinsics of that view [px].
             T_world_cam: (4, 4) camera pose, OpenCV convention (z forward, y down).
             data: The MjData the view was rendered from.

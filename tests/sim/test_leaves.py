@@ -8,7 +8,7 @@ import pytest
 from dm_control import mjcf
 
 from sim import collision
-from sim import leaf_visibility as vis
+from sim.camera import DepthRenderer, pose_of_camera
 from sim.leaves import LeafRegistry
 from sim.tree import TreeConfig, grow_tree
 from sim.tree_mjcf import add_tree
@@ -271,15 +271,13 @@ def lone_leaf():
 
 
 def _view(model, data, reg, with_depth=False):
-    with mujoco.Renderer(model, 480, 640) as renderer:
-        renderer.enable_segmentation_rendering()
-        renderer.update_scene(data, "cam")
-        seg = vis.geom_segmentation(renderer.render())
-        renderer.disable_segmentation_rendering()
-        renderer.enable_depth_rendering()
-        depth = renderer.render()
-    K = vis.mujoco_intrinsics(model, "cam", 640, 480)
-    T = vis.mujoco_camera_pose_cv(data, "cam")
+    renderer = DepthRenderer(model, "cam", 640, 480)
+    try:
+        images = renderer.render(data, rgb=False, segmentation=True)
+    finally:
+        renderer.close()
+    seg, depth, K = images["segmentation"], images["depth"], renderer.K
+    T = pose_of_camera(data, model.camera("cam").id)
     return (seg, K, T, depth) if with_depth else (seg, K, T)
 
 
