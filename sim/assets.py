@@ -21,14 +21,19 @@ def end_effector_xml(kind: str) -> Path:
     return ASSETS_DIR / f"ee_{kind}" / f"ee_{kind}.xml"
 
 
-def load(path: Path, model_name: str) -> mjcf.RootElement:
-    """Loads an asset as a PyMJCF model renamed `model_name` (the prefix its names get)."""
+def load(path: Path, model_name: str, keep_keys: bool = False) -> mjcf.RootElement:
+    """Loads an asset as a PyMJCF model renamed `model_name` (the prefix its names get).
+
+    Keyframes are dropped unless `keep_keys`: PyMJCF does not merge the keyframes of attached
+    models, so in an assembly they would misalign with its qpos.
+    """
     if not path.exists():
         raise FileNotFoundError(f"asset not found: {path}")
     root = mjcf.from_path(str(path))
     root.model = model_name
-    for key in root.find_all("key"):
-        key.remove()  # the scene sets its own initial state; per-asset keys would misalign
+    if not keep_keys:
+        for key in root.find_all("key"):
+            key.remove()
     return root
 
 

@@ -8,7 +8,6 @@ equalities are stripped, so mink sees exactly the arm's degrees of freedom.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -16,10 +15,8 @@ from dm_control import mjcf
 
 from control.approach import RobotSpec
 from sim import collision
+from sim.assets import ARM_XML, D435I_XML, custom_numeric, end_effector_xml, load
 
-ASSETS = Path(__file__).resolve().parents[1] / "assets"
-ARM_XML = ASSETS / "kinova_j2n6s300" / "j2n6s300.xml"
-EE_KINDS = ("electrical", "pneumatic")
 # Husky chassis and ground in the arm's base frame: the arm base sits 0.384 m above the ground at
 # (0.409, 0, 0.251) from the Husky's base_link (reference/hardware.md); the chassis collision box is
 # 0.9874 x 0.5709 x 0.2475 m with its top just under the arm's mounting plate.
@@ -75,12 +72,7 @@ def load_end_effector(ee: str | mjcf.RootElement) -> mjcf.RootElement:
     """
     if isinstance(ee, mjcf.RootElement):
         return ee
-    if ee not in EE_KINDS:
-        raise ValueError(f"unknown end-effector {ee!r}; choose one of {EE_KINDS}")
-    path = ASSETS / f"ee_{ee}" / f"ee_{ee}.xml"
-    if not path.exists():
-        raise FileNotFoundError(f"end-effector asset {path} not found")
-    return mjcf.from_path(str(path))
+    return load(end_effector_xml(ee), "ee")
 
 
 def _freeze(model: mjcf.RootElement) -> None:
@@ -142,20 +134,16 @@ def build_planning_model(
     Returns:
         The compiled model (world = arm base_link, nq = 6) and its `RobotSpec`.
     """
-    arm = mjcf.from_path(str(ARM_XML))
-    arm.model = "arm"
+    arm = load(ARM_XML, "arm", keep_keys=True)  # the arm alone has dofs: its keys align
     _strip_actuators(arm)
     if joint5_real_limit:
-        lo, hi = arm.find("numeric", "joint_5_real_range").data
-        arm.find("joint", "joint_5").range = [lo, hi]
+        arm.find("joint", "joint_5").range = custom_numeric(arm, "joint_5_real_range")
     tool = load_end_effector(ee)
     tool.model = "ee"
     _freeze(tool)
     mount = tool.find("site", "camera_mount")
-    camera_xml = ASSETS / "d435i" / "d435i.xml"
-    if camera and mount is not None and camera_xml.exists():
-        cam = mjcf.from_path(str(camera_xml))
-        cam.model = "camera"
+    if camera and mount is not None:
+        cam = load(D435I_XML, "camera")
         _freeze(cam)
         mount.attach(cam)
     arm.find("site", "attachment_site").attach(tool)
