@@ -72,14 +72,20 @@ class DetectorConfig:
             0.6 of it, a "+" of crossing leaves far less [0-1].
         split_whorls: split clusters that fail the leaf filters by normal-aware region growing.
         split_residual: a cluster that passes the leaf filters is only split when its points
-            lie farther than this (RMS) from one quadratic surface [m]; scaled by (z / 0.4 m)²
-            beyond 0.4 m, as the sensor noise.
+            lie farther than this (RMS) from one quadratic surface [m]; scaled by
+            (z / split_noise_depth)² beyond `split_noise_depth`, as the sensor noise.
+        split_noise_depth: depth beyond which the sensor noise, not the blade's shape, sets the
+            residual of a single leaf [m] (on the twin, 95 % of single leaves stay within the
+            allowance at every depth).
         split_radius: neighbour radius of the splitter's normals [m]; at most `eps` reuses the
             DBSCAN graph, a larger one searches each cluster again.
         split_angle: largest normal change between neighbours inside one leaf [deg].
         split_variation: points whose surface variation λ0 / Σλ exceeds this many times the
             cluster's median (a crease, a contact) do not join regions [-].
         split_levels: levels of region growing; each divides `split_variation` by 1.5 [-].
+        split_normal_gap: a cluster region growing cannot cut is split in two by its point
+            normals when their two populations lie farther apart than this (overlapping
+            blades meeting at an angle, joined by a smooth band of blended normals) [deg].
         petiole_width: a run of the blade narrower than this at one end is a petiole [m].
         petiole_length: shortest such run taken for a petiole; a pointed tip is narrow for
             less [m].
@@ -112,11 +118,13 @@ class DetectorConfig:
     ratio: tuple[float, float] = (1.1, 5.0)
     min_fill: float = 0.42
     split_whorls: bool = True
-    split_residual: float = 0.0016
+    split_residual: float = 0.0011
+    split_noise_depth: float = 0.45
     split_radius: float = 0.006
     split_angle: float = 12.0
     split_variation: float = 3.0
     split_levels: int = 2
+    split_normal_gap: float = 15.0
     petiole_width: float = 0.007
     petiole_length: float = 0.012
     normal_sign: str = "fold"
@@ -128,7 +136,8 @@ class DetectorConfig:
         check_choice(owner, "normal_sign", self.normal_sign, NORMAL_SIGNS)
         check_positive(owner, self, (
             "max_distance", "outlier_radius", "eps", "outlier_std_ratio", "max_thickness",
-            "split_residual", "split_radius", "split_angle", "split_variation", "petiole_width",
+            "split_residual", "split_noise_depth", "split_radius", "split_angle",
+            "split_normal_gap", "split_variation", "petiole_width",
             "petiole_length",
         ), allow_zero=False)
         check_positive(owner, self, ("min_distance", "voxel_size", "min_saturation", "min_value",

@@ -26,7 +26,7 @@ def components(n: int, pairs: np.ndarray) -> np.ndarray:
     return labels.astype(np.int64)
 
 
-def _renumber(labels: np.ndarray) -> np.ndarray:
+def renumber(labels: np.ndarray) -> np.ndarray:
     """Relabels the non-negative ids to 0..K-1 in order of first size rank; -1 stays."""
     out = np.full(len(labels), -1, np.int64)
     valid = labels >= 0
@@ -55,7 +55,7 @@ def dbscan(graph: NeighbourGraph, eps: float, min_points: int) -> np.ndarray:
     for a, b in ((0, 1), (1, 0)):
         edge = core[pairs[:, a]] & ~core[pairs[:, b]]
         labels[pairs[edge, b]] = labels[pairs[edge, a]]
-    return _renumber(labels)
+    return renumber(labels)
 
 
 def cluster_spreads(points: np.ndarray, labels: np.ndarray, n_clusters: int) -> np.ndarray:
@@ -187,7 +187,7 @@ class SurfaceGraph:
         sizes = np.bincount(labels[labels >= 0], minlength=1)
         labels[(labels >= 0) & (sizes[np.maximum(labels, 0)] < min_size)] = -1
         local = self.graph.pairs[inside[a] & inside[b]]
-        return _renumber(_attach(labels, local)[members])
+        return renumber(attach(labels, local)[members])
 
 
 def grow_regions(
@@ -211,7 +211,7 @@ def grow_regions(
     return surface.grow(np.arange(len(points)), max_variation, min_size)
 
 
-def _attach(labels: np.ndarray, pairs: np.ndarray, rings: int = 8) -> np.ndarray:
+def attach(labels: np.ndarray, pairs: np.ndarray, rings: int = 8) -> np.ndarray:
     """Gives unlabelled points the label of a labelled neighbour, one graph ring at a time."""
     labels = labels.copy()
     pairs = pairs[(labels[pairs[:, 0]] < 0) | (labels[pairs[:, 1]] < 0)]  # the rest never move

@@ -1,9 +1,11 @@
 """Splitting DBSCAN clusters that hold several touching leaves (whorls at shoot tips).
 
 A cluster is over-segmented by normal-aware region growing, level by level (a region that is no
-leaf is grown again with a stricter smoothness test), then adjacent fragments that are one blade
-(parallel midribs, similar normals, and a union that passes the leaf filters) are merged back.
-A cluster that already passes as one leaf is only split when its parts are distinct leaves.
+leaf is grown again with a stricter smoothness test); what region growing cannot cut is halved
+by its two populations of normals, again while a half is no leaf or off one surface. Adjacent
+fragments that are one blade (parallel midribs, similar normals, and a union that passes the
+leaf filters) are merged back. A cluster that already passes as one leaf is only split when its
+parts are distinct leaves.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from scipy.spatial import cKDTree
 
 from perception.leaf.blade import fit_blades, leaf_filter
 from perception.leaf.config import DetectorConfig
+from perception.leaf.populations import normal_halves
 from perception.leaf.pose import BladeFit
 from perception.leaf.segment import SurfaceGraph
 from perception.leaf.stages import NeighbourGraph, radius_graph
@@ -23,6 +26,7 @@ _DISTINCT_MIDRIB = 25.0  # [deg] blades of one whorl radiate; halves of one blad
 _DISTINCT_NORMAL = 20.0  # [deg]
 _FOLD_AXIS = 30.0  # [deg] normals turned about an axis this close to the midrib: one blade
 _LEVEL_STEP = 1.5  # each level divides the smoothness threshold by this [-]
+_HALVINGS = 2  # rounds of halving by the normals after region growing: up to four blades
 
 
 @dataclass(frozen=True)
@@ -60,10 +64,10 @@ def one_surface(fit: BladeFit, config: DetectorConfig, share: float = 1.0) -> bo
     """True when a leaf-shaped set of points lies on one smooth surface: it is not split.
 
     The allowance, `share` × `split_residual`, grows with the D435i's axial noise, σ_z ∝ z²,
-    beyond 0.4 m.
+    beyond `split_noise_depth`.
     """
-    depth = float(fit.position[2])
-    return fit.residual <= share * config.split_residual * max(1.0, (depth / 0.4) ** 2)
+    noise = max(1.0, (float(fit.position[2]) / config.split_noise_depth) ** 2)
+    return fit.residual <= share * config.split_residual * noise
 
 
 class _Splitter:
@@ -82,6 +86,8 @@ class _Splitter:
 
     def fit_many(self, indices: list[np.ndarray]) -> list[BladeFit | None]:
         """`fit` of several point sets in one batch."""
+        if not indices:
+            return []
         sizes = np.array([len(i) for i in indices])
         labels = np.repeat(np.arange(len(indices)), sizes)
         hubs = np.repeat(self.hub[None], len(indices), axis=0)
@@ -118,12 +124,33 @@ class _Splitter:
         regions = self.regions(index, level)
         if len(regions) <= 1:
             if level + 1 >= self.config.split_levels:
-                return []
+                return self.halve(index, None, 0)
             return self.split(regions[0] if regions else index, level + 1)
         out: list[Part] = []
         for region, fit in zip(regions, self.fit_many(regions), strict=True):
             out += self.leaves(region, fit, level + 1)
         return self.merge(out)
+
+    def halve(self, index: np.ndarray, fit: BladeFit | None, rounds: int) -> list[Part]:
+        """The leaves in the points `index` by halving them along their normal populations.
+
+        A half that is a leaf on one smooth surface stays whole; one that is no leaf, or a
+        leaf off one surface, is halved again, up to `_HALVINGS` rounds.
+        """
+        cfg = self.config
+        keep = [Part(fit, index)] if fit is not None else []
+        if (rounds >= _HALVINGS or len(index) < 2 * cfg.min_cluster_points
+                or (fit is not None and one_surface(fit, cfg))):
+            return keep
+        halves = normal_halves(self.cluster, self.surface.normal, self.graph.pairs, index,
+                               cfg.split_normal_gap, max(cfg.min_cluster_points // 2, 5))
+        out: list[Part] = []
+        for half, half_fit in zip(halves, self.fit_many(halves), strict=True):
+            out += self.halve(half, half_fit, rounds + 1)
+        out = self.merge(out)
+        if not halves or (fit is not None and not self._distinct_parts(out, len(index))):
+            return keep
+        return out
 
     def _distinct_parts(self, parts: list[Part], n_points: int) -> bool:
         """True when parts cover most of n_points and two adjacent ones are distinct leaves."""

@@ -1,0 +1,71 @@
+"""Splitting a cluster by its two populations of point normals.
+
+Two blades that overlap at an angle are often joined by a band where the neighbourhood normals
+blend smoothly from one blade to the other, so region growing, which only cuts where normals
+jump, keeps them together. Their normals still form two populations: two-means on the unit
+normals (started from the main axis of their spread) assigns each point to a blade, and
+connected components of each population over the graph give the parts.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from perception.leaf.segment import attach, components, renumber
+
+_ITERATIONS = 6  # two-means steps; the assignment settles in two or three
+
+
+def two_normal_means(normal: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, float]:
+    """Two-means of unit normals, each first turned toward the camera.
+
+    Args:
+        normal: (N, 3) unit normals, sign arbitrary.
+        points: (N, 3) their points, camera frame [m].
+
+    Returns:
+        (N,) population 0 or 1 of each point and the angle between the two mean normals [deg].
+    """
+    n = normal * np.where(np.einsum("ij,ij->i", normal, points) > 0, -1.0, 1.0)[:, None]
+    spread = n - n.mean(axis=0)
+    _, _, vt = np.linalg.svd(spread, full_matrices=False)
+    label = (spread @ vt[0] > 0).astype(np.int64)
+    centres = np.zeros((2, 3))
+    for _ in range(_ITERATIONS):
+        for k in range(2):
+            total = n[label == k].sum(axis=0) if (label == k).any() else n[0]
+            centres[k] = total / max(float(np.linalg.norm(total)), 1e-12)
+        label = np.argmax(n @ centres.T, axis=1)
+    gap = float(np.degrees(np.arccos(np.clip(centres[0] @ centres[1], -1.0, 1.0))))
+    return label, gap
+
+
+def normal_halves(points: np.ndarray, normal: np.ndarray, pairs: np.ndarray, index: np.ndarray,
+                  min_gap: float, min_size: int) -> list[np.ndarray]:
+    """Parts of the points `index` by their two normal populations.
+
+    Args:
+        points: (N, 3) the cluster [m].
+        normal: (N, 3) its point normals.
+        pairs: (E, 2) its radius graph.
+        index: (M,) the points to split.
+        min_gap: populations closer than this are one blade [deg].
+        min_size: fewest points of a part; smaller pieces join the part they touch [-].
+
+    Returns:
+        The parts' point indices (at least two), or [] when the normals form one population.
+    """
+    label, gap = two_normal_means(normal[index], points[index])
+    if gap < min_gap:
+        return []
+    full = np.full(len(points), -1)
+    full[index] = label
+    a, b = full[pairs[:, 0]], full[pairs[:, 1]]
+    inside = (a >= 0) & (b >= 0)
+    part = components(len(points), pairs[inside & (a == b)])
+    part[full < 0] = -1
+    sizes = np.bincount(part[part >= 0], minlength=1)
+    part[(part >= 0) & (sizes[np.maximum(part, 0)] < min_size)] = -1
+    local = renumber(attach(part, pairs[inside])[index])
+    parts = [index[local == r] for r in range(int(local.max(initial=-1)) + 1)]
+    return parts if len(parts) >= 2 else []
