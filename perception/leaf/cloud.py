@@ -1,7 +1,7 @@
 """The point-cloud leaf detector, in the fast order.
 
-Cut by distance, voxels, colour, one neighbour search, outliers, DBSCAN, whorl splitting, blade
-fits, leaf filters, nearest first.
+Cut by distance, voxels, colour, one neighbour search, outliers, DBSCAN, blade fits, whorl
+splitting (every merged cluster of the frame at once), leaf filters, nearest first.
 """
 
 from __future__ import annotations
@@ -26,11 +26,7 @@ from perception.leaf.stages import (
     voxel_downsample,
 )
 from perception.leaf.types import LeafDetection, sort_nearest_first
-from perception.leaf.whorl import Part, one_surface, split_cluster
-
-# Filters a merged whorl fails; a cluster with too few points is not split.
-SPLIT_R = None
-_SPLITTABLE = ("length", "width", "thickness", "volume", "ratio", "fill")
+from perception.leaf.whorl import Part, one_surface, split_clusters
 
 
 @dataclass
@@ -129,18 +125,24 @@ def _leaves(pts, graph, labels, off_color, wood, config) -> list[LeafDetection]:
     bounds = np.searchsorted(labels[order], np.arange(n_clusters + 1))
     ids, fits = _fit_clusters(pts, labels, n_clusters, bounds, config, wood)
     edges: ClusterEdges | None = None  # grouped on the first split that reuses the graph
-    out: list[LeafDetection] = []
+    clusters, jobs, split_at = [], [], []
     for k, fit in zip(ids, fits, strict=True):
         members = order[bounds[k]:bounds[k + 1]]
-        cluster = pts[members]
+        clusters.append(pts[members])
         whole = fit if fit is not None and not leaf_filter(fit, config) else None
         if not config.split_whorls or (whole is not None and one_surface(whole, config)):
-            parts = [Part(whole, np.arange(len(cluster)))] if whole is not None else []
-        else:
-            if edges is None and config.split_radius <= config.eps:
-                edges = ClusterEdges(graph, labels, n_clusters)
-            sub = edges.subgraph(int(k), members) if edges is not None else None
-            parts = split_cluster(cluster, whole, config, sub, wood)
+            jobs.append([Part(whole, np.arange(len(members)))] if whole is not None else [])
+            continue
+        if edges is None and config.split_radius <= config.eps:
+            edges = ClusterEdges(graph, labels, n_clusters)
+        sub = edges.subgraph(int(k), members) if edges is not None else None
+        split_at.append((len(jobs), (clusters[-1], whole, sub)))
+        jobs.append([])
+    for (i, _), parts in zip(split_at, split_clusters([j for _, j in split_at], config, wood),
+                             strict=True):
+        jobs[i] = parts
+    out: list[LeafDetection] = []
+    for cluster, parts in zip(clusters, jobs, strict=True):
         for part in parts:
             split = len(part.index) < len(cluster)
             out += _accept(part.fit, cluster[part.index], off_color, wood, config, split)

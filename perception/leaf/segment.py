@@ -149,13 +149,16 @@ class SurfaceGraph:
 
     An edge stays on one surface when the normals at its ends differ by at most `max_angle`
     and it lies within `max_slope` of both tangent planes (blades stacked in layers are not
-    one surface). Computed once per cluster, then region growing runs at several levels.
+    one surface). Computed once per cluster, then region growing runs at several levels;
+    `point_normals`, the (N, 3) normals and (N,) variation of `normals`, when already known.
     """
 
     def __init__(self, points: np.ndarray, graph: NeighbourGraph, max_angle: float,
-                 max_slope: float = 25.0):
+                 max_slope: float = 25.0,
+                 point_normals: tuple[np.ndarray, np.ndarray] | None = None):
         self.graph = graph
-        self.normal, self.variation = normals(points, graph)
+        self.normal, self.variation = (normals(points, graph) if point_normals is None
+                                       else point_normals)
         a, b = graph.pairs[:, 0], graph.pairs[:, 1]
         dots = np.abs(np.einsum("ij,ij->i", self.normal[a], self.normal[b]))
         edge = (points[b] - points[a]) / np.maximum(graph.length, 1e-12)[:, None]

@@ -10,7 +10,9 @@ parts are distinct leaves.
 
 from __future__ import annotations
 
+from collections.abc import Generator
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -19,14 +21,20 @@ from perception.leaf.blade import fit_blades, leaf_filter
 from perception.leaf.config import DetectorConfig
 from perception.leaf.populations import normal_halves
 from perception.leaf.pose import BladeFit
-from perception.leaf.segment import SurfaceGraph
+from perception.leaf.segment import SurfaceGraph, normals
 from perception.leaf.stages import NeighbourGraph, radius_graph
 
 _DISTINCT_MIDRIB = 25.0  # [deg] blades of one whorl radiate; halves of one blade are parallel
 _DISTINCT_NORMAL = 20.0  # [deg]
 _FOLD_AXIS = 30.0  # [deg] normals turned about an axis this close to the midrib: one blade
 _LEVEL_STEP = 1.5  # each level divides the smoothness threshold by this [-]
+T = TypeVar("T")
 _HALVINGS = 2  # rounds of halving by the normals after region growing: up to four blades
+
+
+# A split in progress: yields the point sets whose blades it needs, receives their fits (or
+# None), and returns its result. Many clusters' splits then share one `fit_blades` call.
+Steps = Generator[list[np.ndarray], list["BladeFit | None"], T]
 
 
 @dataclass(frozen=True)
@@ -73,29 +81,25 @@ def one_surface(fit: BladeFit, config: DetectorConfig, share: float = 1.0) -> bo
 class _Splitter:
     """One cluster's graph, normals and hub, shared by every level of the split."""
 
-    def __init__(self, cluster: np.ndarray, config: DetectorConfig,
-                 graph: NeighbourGraph | None, wood: cKDTree | None):
-        self.cluster, self.config, self.wood = cluster, config, wood
-        self.graph = graph if graph is not None else radius_graph(cluster, config.split_radius)
-        self.surface = SurfaceGraph(cluster, self.graph, config.split_angle)
+    def __init__(self, cluster: np.ndarray, config: DetectorConfig, graph: NeighbourGraph,
+                 point_normals: tuple[np.ndarray, np.ndarray], wood: cKDTree | None):
+        self.cluster, self.config, self.wood, self.graph = cluster, config, wood, graph
+        self.surface = SurfaceGraph(cluster, graph, config.split_angle,
+                                    point_normals=point_normals)
         self.hub = cluster.mean(axis=0)
 
-    def fit(self, index: np.ndarray) -> BladeFit | None:
+    def fit(self, index: np.ndarray) -> Steps[BladeFit | None]:
         """The blade of cluster points `index` if it passes the leaf filters, else None."""
-        return self.fit_many([index])[0]
+        return (yield from self.fit_many([index]))[0]
 
-    def fit_many(self, indices: list[np.ndarray]) -> list[BladeFit | None]:
-        """`fit` of several point sets in one batch."""
+    def fit_many(self, indices: list[np.ndarray]) -> Steps[list[BladeFit | None]]:
+        """`fit` of several point sets: asks the driver for their blades (see `Steps`)."""
         if not indices:
             return []
-        sizes = np.array([len(i) for i in indices])
-        labels = np.repeat(np.arange(len(indices)), sizes)
-        hubs = np.repeat(self.hub[None], len(indices), axis=0)
-        fits = fit_blades(self.cluster[np.concatenate(indices)], labels, len(indices),
-                          self.config, hubs, self.wood)
-        return [fit if fit is not None and n >= self.config.min_cluster_points
+        fits = yield indices
+        return [fit if fit is not None and len(i) >= self.config.min_cluster_points
                 and not leaf_filter(fit, self.config) else None
-                for fit, n in zip(fits, sizes, strict=True)]
+                for fit, i in zip(fits, indices, strict=True)]
 
     def regions(self, index: np.ndarray, level: int) -> list[np.ndarray]:
         """Region growing on the points `index` at a smoothness level (0 loosest)."""
@@ -104,7 +108,7 @@ class _Splitter:
                                    max(cfg.min_cluster_points // 2, 5))
         return [index[labels == r] for r in range(int(labels.max(initial=-1)) + 1)]
 
-    def leaves(self, index: np.ndarray, fit: BladeFit | None, level: int) -> list[Part]:
+    def leaves(self, index: np.ndarray, fit: BladeFit | None, level: int) -> Steps[list[Part]]:
         """The leaves in the points `index`, whose own blade is `fit` (None if no leaf).
 
         A region that is a leaf stays whole unless, grown again one level stricter, it falls
@@ -114,24 +118,24 @@ class _Splitter:
         deep = level < cfg.split_levels and len(index) >= 2 * cfg.min_cluster_points
         if level > 0 and fit is not None and one_surface(fit, cfg, _DEEP_SHARE):
             deep = False  # a region already on one smooth surface is one leaf
-        parts = self.split(index, level) if deep else []
+        parts = (yield from self.split(index, level)) if deep else []
         if fit is not None and not self._distinct_parts(parts, len(index)):
             return [Part(fit, index)]
         return parts
 
-    def split(self, index: np.ndarray, level: int) -> list[Part]:
+    def split(self, index: np.ndarray, level: int) -> Steps[list[Part]]:
         """Region growing at `level`, each region resolved into leaves one level deeper."""
         regions = self.regions(index, level)
         if len(regions) <= 1:
             if level + 1 >= self.config.split_levels:
-                return self.halve(index, None, 0)
-            return self.split(regions[0] if regions else index, level + 1)
+                return (yield from self.halve(index, None, 0))
+            return (yield from self.split(regions[0] if regions else index, level + 1))
         out: list[Part] = []
-        for region, fit in zip(regions, self.fit_many(regions), strict=True):
-            out += self.leaves(region, fit, level + 1)
-        return self.merge(out)
+        for region, fit in zip(regions, (yield from self.fit_many(regions)), strict=True):
+            out += yield from self.leaves(region, fit, level + 1)
+        return (yield from self.merge(out))
 
-    def halve(self, index: np.ndarray, fit: BladeFit | None, rounds: int) -> list[Part]:
+    def halve(self, index: np.ndarray, fit: BladeFit | None, rounds: int) -> Steps[list[Part]]:
         """The leaves in the points `index` by halving them along their normal populations.
 
         A half that is a leaf on one smooth surface stays whole; one that is no leaf, or a
@@ -145,9 +149,9 @@ class _Splitter:
         halves = normal_halves(self.cluster, self.surface.normal, self.graph.pairs, index,
                                cfg.split_normal_gap, max(cfg.min_cluster_points // 2, 5))
         out: list[Part] = []
-        for half, half_fit in zip(halves, self.fit_many(halves), strict=True):
-            out += self.halve(half, half_fit, rounds + 1)
-        out = self.merge(out)
+        for half, half_fit in zip(halves, (yield from self.fit_many(halves)), strict=True):
+            out += yield from self.halve(half, half_fit, rounds + 1)
+        out = yield from self.merge(out)
         if not halves or (fit is not None and not self._distinct_parts(out, len(index))):
             return keep
         return out
@@ -158,7 +162,7 @@ class _Splitter:
             return False
         return any(distinct(parts[i].fit, parts[j].fit) for i, j in self._adjacent(parts))
 
-    def merge(self, parts: list[Part]) -> list[Part]:
+    def merge(self, parts: list[Part]) -> Steps[list[Part]]:
         """Merges adjacent fragments of one blade while their union is a leaf."""
         parts = list(parts)
         changed = True
@@ -168,7 +172,7 @@ class _Splitter:
                 if distinct(parts[i].fit, parts[j].fit):
                     continue
                 union = np.concatenate([parts[i].index, parts[j].index])
-                fit = self.fit(union)
+                fit = yield from self.fit(union)
                 if fit is not None:
                     parts = [p for k, p in enumerate(parts) if k not in (i, j)]
                     parts.append(Part(fit, union))
@@ -192,20 +196,76 @@ class _Splitter:
 
 def split_cluster(cluster: np.ndarray, whole: BladeFit | None, config: DetectorConfig,
                   graph: NeighbourGraph | None = None, wood: cKDTree | None = None) -> list[Part]:
-    """Splits a DBSCAN cluster into single leaves.
+    """Splits one DBSCAN cluster into single leaves (see `split_clusters`)."""
+    return split_clusters([(cluster, whole, graph)], config, wood)[0]
+
+
+def split_clusters(jobs: list[tuple[np.ndarray, BladeFit | None, NeighbourGraph | None]],
+                   config: DetectorConfig, wood: cKDTree | None = None) -> list[list[Part]]:
+    """Splits DBSCAN clusters into single leaves, fitting the blades of all of them in batches.
 
     Args:
-        cluster: (N, 3) the cluster's points [m].
-        whole: the cluster's own blade if it passed the leaf filters, else None.
+        jobs: per cluster, its (N, 3) points [m], its own blade if it passed the leaf filters
+            (else None), and its radius graph when it is to be reused (radius >= eps; None
+            searches the cluster again at `config.split_radius`).
         config: the splitter's and the leaf filters' parameters.
-        graph: the cluster's radius graph when it is to be reused (radius >= eps); None
-            searches the cluster again at `config.split_radius`.
         wood: KD-tree of the bark-coloured points, for telling stem from tip.
 
     Returns:
-        The leaves found; [] when none, the whole cluster when it is one leaf.
+        Per cluster, the leaves found; [] when none, the whole cluster when it is one leaf.
     """
-    everything = np.arange(len(cluster))
-    if len(cluster) < 2 * config.min_cluster_points:
-        return [Part(whole, everything)] if whole is not None else []
-    return _Splitter(cluster, config, graph, wood).leaves(everything, whole, 0)
+    results: list[list[Part]] = [[] for _ in jobs]
+    big = [k for k, (cluster, _, _) in enumerate(jobs)
+           if len(cluster) >= 2 * config.min_cluster_points]
+    for k, (cluster, whole, _) in enumerate(jobs):
+        if k not in big and whole is not None:
+            results[k] = [Part(whole, np.arange(len(cluster)))]
+    graphs = [jobs[k][2] or radius_graph(jobs[k][0], config.split_radius) for k in big]
+    running: dict[int, tuple[_Splitter, Steps[list[Part]], list[np.ndarray]]] = {}
+    for k, graph, point_normals in zip(big, graphs, _all_normals(graphs), strict=True):
+        cluster, whole, _ = jobs[k]
+        splitter = _Splitter(cluster, config, graph, point_normals, wood)
+        steps = splitter.leaves(np.arange(len(cluster)), whole, 0)
+        _advance(k, splitter, steps, None, running, results)
+    while running:
+        asked = list(running.items())
+        fits = _fit_requests([(sp, request) for _, (sp, _, request) in asked], config, wood)
+        for (k, (splitter, steps, _)), answer in zip(asked, fits, strict=True):
+            _advance(k, splitter, steps, answer, running, results)
+    return results
+
+
+def _all_normals(graphs: list[NeighbourGraph]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Point normals and surface variation of every cluster, in one pass over all of them."""
+    if not graphs:
+        return []
+    sizes = np.array([g.n_points for g in graphs])
+    start = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    pairs = np.concatenate([g.pairs + s for g, s in zip(graphs, start, strict=True)])
+    union = NeighbourGraph(pairs, np.concatenate([g.points for g in graphs]), graphs[0].radius)
+    normal, variation = normals(union.points, union)
+    return [(normal[s:s + n], variation[s:s + n]) for s, n in zip(start, sizes, strict=True)]
+
+
+def _advance(k, splitter, steps, answer, running, results) -> None:
+    """Runs cluster k's split to its next request for blades, or records its leaves."""
+    try:
+        running[k] = (splitter, steps, steps.send(answer))
+    except StopIteration as done:
+        running.pop(k, None)
+        results[k] = done.value
+
+
+def _fit_requests(requests: list[tuple[_Splitter, list[np.ndarray]]], config: DetectorConfig,
+                  wood: cKDTree | None) -> list[list[BladeFit | None]]:
+    """The blades of every requested point set of every cluster, in one `fit_blades` call."""
+    points = [sp.cluster[i] for sp, request in requests for i in request]
+    hubs = np.array([sp.hub for sp, request in requests for _ in request])
+    sizes = np.array([len(p) for p in points])
+    labels = np.repeat(np.arange(len(points)), sizes)
+    fits = fit_blades(np.concatenate(points), labels, len(points), config, hubs, wood)
+    out, start = [], 0
+    for _, request in requests:
+        out.append(fits[start:start + len(request)])
+        start += len(request)
+    return out
