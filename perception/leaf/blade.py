@@ -117,6 +117,8 @@ def fit_blades(points: np.ndarray, labels: np.ndarray, k: int, config: DetectorC
     remap[ids] = np.arange(len(ids))
     keep = remap[labels] >= 0
     pts, lab = points[keep], remap[labels[keep]]
+    runs = np.argsort(lab, kind="stable")  # each cluster one run: reductions in place
+    pts, lab = pts[runs], lab[runs]
     stalk, has_stalk, stalk_centroid = _trim_petioles(pts, lab, len(ids), config)
     pts, lab = pts[~stalk], lab[~stalk]
     groups = Groups(lab, len(ids))

@@ -12,6 +12,9 @@ import numpy as np
 class Groups:
     """A partition of N items into K groups by label 0..K-1, with per-group reductions.
 
+    When the labels are sorted (each group one run of items), sums, minima and maxima reduce
+    the runs in place (`ufunc.reduceat`), several times faster than scattering by label.
+
     Args:
         labels: (N,) int group of each item, every value in 0..K-1.
         k: number of groups K.
@@ -21,10 +24,22 @@ class Groups:
         self.labels = np.asarray(labels, dtype=np.int64)
         self.k = int(k)
         self.count = np.bincount(self.labels, minlength=self.k)
-        self._order: dict[int, np.ndarray] = {}
+        runs = len(self.labels) > 0 and bool(np.all(self.labels[1:] >= self.labels[:-1]))
+        self._full = np.flatnonzero(self.count) if runs else None
+        if self._full is not None:
+            self._starts = (np.cumsum(self.count) - self.count)[self._full]
+
+    def _reduce(self, ufunc: np.ufunc, values: np.ndarray, empty: float) -> np.ndarray:
+        """(K, ...) `ufunc` over each run of sorted labels; `empty` for empty groups."""
+        assert self._full is not None
+        out = np.full((self.k, *values.shape[1:]), empty)
+        out[self._full] = ufunc.reduceat(values, self._starts, axis=0)
+        return out
 
     def sum(self, values: np.ndarray) -> np.ndarray:
         """(K,) or (K, D) sums of (N,) or (N, D) values."""
+        if self._full is not None:
+            return self._reduce(np.add, values, 0.0)
         if values.ndim == 1:
             return np.bincount(self.labels, values, self.k)
         return np.column_stack([np.bincount(self.labels, values[:, d], self.k)
@@ -38,12 +53,16 @@ class Groups:
 
     def min(self, values: np.ndarray) -> np.ndarray:
         """(K,) minima; +inf for empty groups."""
+        if self._full is not None:
+            return self._reduce(np.minimum, values, np.inf)
         out = np.full(self.k, np.inf)
         np.minimum.at(out, self.labels, values)
         return out
 
     def max(self, values: np.ndarray) -> np.ndarray:
         """(K,) maxima; -inf for empty groups."""
+        if self._full is not None:
+            return self._reduce(np.maximum, values, -np.inf)
         out = np.full(self.k, -np.inf)
         np.maximum.at(out, self.labels, values)
         return out
@@ -65,6 +84,10 @@ class Groups:
         local = points - shift
         mean = self.mean(local)
         n = np.maximum(self.count, 1)
+        if self._full is not None:
+            outer = (local[:, :, None] * local[:, None, :]).reshape(-1, 9)
+            cov = self.sum(outer).reshape(-1, 3, 3) / n[:, None, None]
+            return mean + shift, cov - mean[:, :, None] * mean[:, None, :]
         cov = np.empty((self.k, 3, 3))
         for a in range(3):
             for b in range(a, 3):

@@ -118,3 +118,18 @@ def test_groups_reductions():
     assert np.isnan(groups.quantiles(values, (0.5,))[2, 0])
     np.testing.assert_array_equal(row_nanmedian(np.array([[1.0, np.nan, 3.0], [np.nan] * 3])),
                                   [2.0, 0.0])
+
+
+def test_groups_reduce_sorted_runs_as_scattered_labels():
+    rng = np.random.default_rng(0)
+    labels = rng.integers(0, 7, 300)
+    labels[labels == 3] = 4  # an empty group
+    points = rng.normal(size=(300, 3))
+    order = np.argsort(labels, kind="stable")
+    scattered, runs = Groups(labels, 8), Groups(labels[order], 8)
+    for name in ("sum", "min", "max", "mean"):
+        np.testing.assert_allclose(getattr(runs, name)(points[order, 0]),
+                                   getattr(scattered, name)(points[:, 0]))
+    np.testing.assert_allclose(runs.sum(points[order]), scattered.sum(points))
+    for a, b in zip(runs.covariance(points[order]), scattered.covariance(points), strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-12)
