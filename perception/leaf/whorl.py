@@ -65,17 +65,15 @@ def distinct(a: BladeFit, b: BladeFit) -> bool:
     return _angle(turn, a.rotation[:, 0]) > _FOLD_AXIS
 
 
-_DEEP_SHARE = 0.5  # a region this smooth (share of split_residual) is not grown again
-
-
-def one_surface(fit: BladeFit, config: DetectorConfig, share: float = 1.0) -> bool:
+def one_surface(fit: BladeFit, config: DetectorConfig) -> bool:
     """True when a leaf-shaped set of points lies on one smooth surface: it is not split.
 
-    The allowance, `share` × `split_residual`, grows with the D435i's axial noise, σ_z ∝ z²,
+    The same test ends the split of a region: a leaf region on one surface is one leaf.
+    The allowance, `split_residual`, grows with the D435i's axial noise, σ_z ∝ z²,
     beyond `split_noise_depth`.
     """
     noise = max(1.0, (float(fit.position[2]) / config.split_noise_depth) ** 2)
-    return fit.residual <= share * config.split_residual * noise
+    return fit.residual <= config.split_residual * noise
 
 
 class _Splitter:
@@ -116,7 +114,7 @@ class _Splitter:
         """
         cfg = self.config
         deep = level < cfg.split_levels and len(index) >= 2 * cfg.min_cluster_points
-        if level > 0 and fit is not None and one_surface(fit, cfg, _DEEP_SHARE):
+        if level > 0 and fit is not None and one_surface(fit, cfg):
             deep = False  # a region already on one smooth surface is one leaf
         parts = (yield from self.split(index, level)) if deep else []
         if fit is not None and not self._distinct_parts(parts, len(index)):
