@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
+from perception.leaf.batch import split_clusters
 from perception.leaf.blade import fit_blades, leaf_filter
 from perception.leaf.config import DetectorConfig
 from perception.leaf.pose import BladeFit
@@ -26,7 +27,7 @@ from perception.leaf.stages import (
     voxel_downsample,
 )
 from perception.leaf.types import LeafDetection, sort_nearest_first
-from perception.leaf.whorl import Part, one_surface, split_clusters
+from perception.leaf.whorl import Part, one_surface
 
 
 @dataclass

@@ -83,6 +83,9 @@ class DetectorConfig:
         split_variation: points whose surface variation λ0 / Σλ exceeds this many times the
             cluster's median (a crease, a contact) do not join regions [-].
         split_levels: levels of region growing; each divides `split_variation` by 1.5 [-].
+        split_residual_gain: parts are separate blades, not one, when their union's RMS
+            distance from its one surface exceeds their own pooled RMS this many times (and
+            the union is off one surface by `split_residual`) [-].
         split_normal_gap: a cluster region growing cannot cut is split in two by its point
             normals when their two populations lie farther apart than this (overlapping
             blades meeting at an angle, joined by a smooth band of blended normals) [deg].
@@ -120,6 +123,7 @@ class DetectorConfig:
     split_whorls: bool = True
     split_residual: float = 0.0011
     split_noise_depth: float = 0.45
+    split_residual_gain: float = 1.5
     split_radius: float = 0.006
     split_angle: float = 12.0
     split_variation: float = 3.0
@@ -136,8 +140,8 @@ class DetectorConfig:
         check_choice(owner, "normal_sign", self.normal_sign, NORMAL_SIGNS)
         check_positive(owner, self, (
             "max_distance", "outlier_radius", "eps", "outlier_std_ratio", "max_thickness",
-            "split_residual", "split_noise_depth", "split_radius", "split_angle",
-            "split_normal_gap", "split_variation", "petiole_width",
+            "split_residual", "split_noise_depth", "split_residual_gain", "split_radius",
+            "split_angle", "split_normal_gap", "split_variation", "petiole_width",
             "petiole_length",
         ), allow_zero=False)
         check_positive(owner, self, ("min_distance", "voxel_size", "min_saturation", "min_value",

@@ -17,12 +17,12 @@ from typing import TypeVar
 import numpy as np
 from scipy.spatial import cKDTree
 
-from perception.leaf.blade import fit_blades, leaf_filter
+from perception.leaf.blade import leaf_filter
 from perception.leaf.config import DetectorConfig
 from perception.leaf.populations import normal_halves
 from perception.leaf.pose import BladeFit
-from perception.leaf.segment import SurfaceGraph, normals
-from perception.leaf.stages import NeighbourGraph, radius_graph
+from perception.leaf.segment import SurfaceGraph
+from perception.leaf.stages import NeighbourGraph
 
 _DISTINCT_MIDRIB = 25.0  # [deg] blades of one whorl radiate; halves of one blade are parallel
 _DISTINCT_NORMAL = 20.0  # [deg]
@@ -76,8 +76,11 @@ def one_surface(fit: BladeFit, config: DetectorConfig) -> bool:
     return fit.residual <= config.split_residual * noise
 
 
-class _Splitter:
-    """One cluster's graph, normals and hub, shared by every level of the split."""
+class Splitter:
+    """One cluster's graph, normals and hub, shared by every level of the split.
+
+    Its methods are `Steps`: `perception.leaf.batch` runs them for many clusters at once.
+    """
 
     def __init__(self, cluster: np.ndarray, config: DetectorConfig, graph: NeighbourGraph,
                  point_normals: tuple[np.ndarray, np.ndarray], wood: cKDTree | None):
@@ -117,7 +120,7 @@ class _Splitter:
         if level > 0 and fit is not None and one_surface(fit, cfg):
             deep = False  # a region already on one smooth surface is one leaf
         parts = (yield from self.split(index, level)) if deep else []
-        if fit is not None and not self._distinct_parts(parts, len(index)):
+        if fit is not None and not self._distinct_parts(parts, len(index), fit):
             return [Part(fit, index)]
         return parts
 
@@ -150,15 +153,33 @@ class _Splitter:
         for half, half_fit in zip(halves, (yield from self.fit_many(halves)), strict=True):
             out += yield from self.halve(half, half_fit, rounds + 1)
         out = yield from self.merge(out)
-        if not halves or (fit is not None and not self._distinct_parts(out, len(index))):
+        if not halves or (fit is not None and not self._distinct_parts(out, len(index), fit)):
             return keep
         return out
 
-    def _distinct_parts(self, parts: list[Part], n_points: int) -> bool:
-        """True when parts cover most of n_points and two adjacent ones are distinct leaves."""
+    def _distinct_parts(self, parts: list[Part], n_points: int, whole: BladeFit) -> bool:
+        """True when parts cover most of n_points and are distinct leaves, not one `whole`.
+
+        Parts are distinct leaves when two adjacent ones differ as leaves do, or when they
+        lie on their surfaces far better than all of them on the whole's one surface.
+        """
         if len(parts) < 2 or sum(len(p.index) for p in parts) < 0.6 * n_points:
             return False
+        if not self._one_blade(whole, parts):
+            return True
         return any(distinct(parts[i].fit, parts[j].fit) for i, j in self._adjacent(parts))
+
+    def _one_blade(self, union: BladeFit, parts: list[Part]) -> bool:
+        """True when the union's one surface explains the parts' points about as well as theirs.
+
+        Halves of one folded or drooping blade share its quadratic surface; two blades that
+        overlap or lie side by side leave the union's surface far off both.
+        """
+        if one_surface(union, self.config):
+            return True
+        n = np.array([len(p.index) for p in parts], float)
+        pooled = np.sqrt(np.sum(n * np.array([p.fit.residual for p in parts]) ** 2) / n.sum())
+        return union.residual <= self.config.split_residual_gain * pooled
 
     def merge(self, parts: list[Part]) -> Steps[list[Part]]:
         """Merges adjacent fragments of one blade while their union is a leaf."""
@@ -171,7 +192,7 @@ class _Splitter:
                     continue
                 union = np.concatenate([parts[i].index, parts[j].index])
                 fit = yield from self.fit(union)
-                if fit is not None:
+                if fit is not None and self._one_blade(fit, [parts[i], parts[j]]):
                     parts = [p for k, p in enumerate(parts) if k not in (i, j)]
                     parts.append(Part(fit, union))
                     changed = True
@@ -190,80 +211,3 @@ class _Splitter:
         pair_ids = np.sort(np.column_stack([a[cross], b[cross]]), axis=1)
         uniq, counts = np.unique(pair_ids, axis=0, return_counts=True)
         return [(int(i), int(j)) for i, j in uniq[np.argsort(-counts)]]
-
-
-def split_cluster(cluster: np.ndarray, whole: BladeFit | None, config: DetectorConfig,
-                  graph: NeighbourGraph | None = None, wood: cKDTree | None = None) -> list[Part]:
-    """Splits one DBSCAN cluster into single leaves (see `split_clusters`)."""
-    return split_clusters([(cluster, whole, graph)], config, wood)[0]
-
-
-def split_clusters(jobs: list[tuple[np.ndarray, BladeFit | None, NeighbourGraph | None]],
-                   config: DetectorConfig, wood: cKDTree | None = None) -> list[list[Part]]:
-    """Splits DBSCAN clusters into single leaves, fitting the blades of all of them in batches.
-
-    Args:
-        jobs: per cluster, its (N, 3) points [m], its own blade if it passed the leaf filters
-            (else None), and its radius graph when it is to be reused (radius >= eps; None
-            searches the cluster again at `config.split_radius`).
-        config: the splitter's and the leaf filters' parameters.
-        wood: KD-tree of the bark-coloured points, for telling stem from tip.
-
-    Returns:
-        Per cluster, the leaves found; [] when none, the whole cluster when it is one leaf.
-    """
-    results: list[list[Part]] = [[] for _ in jobs]
-    big = [k for k, (cluster, _, _) in enumerate(jobs)
-           if len(cluster) >= 2 * config.min_cluster_points]
-    for k, (cluster, whole, _) in enumerate(jobs):
-        if k not in big and whole is not None:
-            results[k] = [Part(whole, np.arange(len(cluster)))]
-    graphs = [jobs[k][2] or radius_graph(jobs[k][0], config.split_radius) for k in big]
-    running: dict[int, tuple[_Splitter, Steps[list[Part]], list[np.ndarray]]] = {}
-    for k, graph, point_normals in zip(big, graphs, _all_normals(graphs), strict=True):
-        cluster, whole, _ = jobs[k]
-        splitter = _Splitter(cluster, config, graph, point_normals, wood)
-        steps = splitter.leaves(np.arange(len(cluster)), whole, 0)
-        _advance(k, splitter, steps, None, running, results)
-    while running:
-        asked = list(running.items())
-        fits = _fit_requests([(sp, request) for _, (sp, _, request) in asked], config, wood)
-        for (k, (splitter, steps, _)), answer in zip(asked, fits, strict=True):
-            _advance(k, splitter, steps, answer, running, results)
-    return results
-
-
-def _all_normals(graphs: list[NeighbourGraph]) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Point normals and surface variation of every cluster, in one pass over all of them."""
-    if not graphs:
-        return []
-    sizes = np.array([g.n_points for g in graphs])
-    start = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    pairs = np.concatenate([g.pairs + s for g, s in zip(graphs, start, strict=True)])
-    union = NeighbourGraph(pairs, np.concatenate([g.points for g in graphs]), graphs[0].radius)
-    normal, variation = normals(union.points, union)
-    return [(normal[s:s + n], variation[s:s + n]) for s, n in zip(start, sizes, strict=True)]
-
-
-def _advance(k, splitter, steps, answer, running, results) -> None:
-    """Runs cluster k's split to its next request for blades, or records its leaves."""
-    try:
-        running[k] = (splitter, steps, steps.send(answer))
-    except StopIteration as done:
-        running.pop(k, None)
-        results[k] = done.value
-
-
-def _fit_requests(requests: list[tuple[_Splitter, list[np.ndarray]]], config: DetectorConfig,
-                  wood: cKDTree | None) -> list[list[BladeFit | None]]:
-    """The blades of every requested point set of every cluster, in one `fit_blades` call."""
-    points = [sp.cluster[i] for sp, request in requests for i in request]
-    hubs = np.array([sp.hub for sp, request in requests for _ in request])
-    sizes = np.array([len(p) for p in points])
-    labels = np.repeat(np.arange(len(points)), sizes)
-    fits = fit_blades(np.concatenate(points), labels, len(points), config, hubs, wood)
-    out, start = [], 0
-    for _, request in requests:
-        out.append(fits[start:start + len(request)])
-        start += len(request)
-    return out
