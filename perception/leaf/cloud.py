@@ -76,7 +76,7 @@ def detect_leaves_traced(
         raise ValueError(f"config must be a DetectorConfig; got {type(config).__name__}")
     trace = Trace()
     pts, rgb = check_cloud(points, colors)
-    keep = distance_mask(pts, config)
+    keep = np.flatnonzero(distance_mask(pts, config))  # indices gather faster than a mask
     pts, rgb = pts[keep], (rgb[keep] if rgb is not None else None)
     trace.lap("cut", len(pts))
     pts, rgb = voxel_downsample(pts, rgb, config.voxel_size)
