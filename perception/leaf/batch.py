@@ -13,9 +13,9 @@ from scipy.spatial import cKDTree
 from perception.leaf.blade import fit_blades
 from perception.leaf.config import DetectorConfig
 from perception.leaf.pose import BladeFit
-from perception.leaf.segment import normals
+from perception.leaf.segment import SurfaceGraph
 from perception.leaf.stages import NeighbourGraph, radius_graph
-from perception.leaf.whorl import Part, Splitter, Steps
+from perception.leaf.whorl import Grow, Part, Splitter, Steps
 
 
 def split_cluster(cluster: np.ndarray, whole: BladeFit | None, config: DetectorConfig,
@@ -44,40 +44,58 @@ def split_clusters(jobs: list[tuple[np.ndarray, BladeFit | None, NeighbourGraph 
     for k, (cluster, whole, _) in enumerate(jobs):
         if k not in big and whole is not None:
             results[k] = [Part(whole, np.arange(len(cluster)))]
+    if not big:
+        return results
     graphs = [jobs[k][2] or radius_graph(jobs[k][0], config.split_radius) for k in big]
-    running: dict[int, tuple[Splitter, Steps[list[Part]], list[np.ndarray]]] = {}
-    for k, graph, point_normals in zip(big, graphs, _all_normals(graphs), strict=True):
+    union, start = _union(graphs, config)
+    running: dict[int, tuple[Splitter, Steps[list[Part]], int, object]] = {}
+    for k, graph, offset in zip(big, graphs, start, strict=True):
         cluster, whole, _ = jobs[k]
-        splitter = Splitter(cluster, config, graph, point_normals, wood)
+        splitter = Splitter(cluster, config, graph, union.normal[offset:offset + len(cluster)])
         steps = splitter.leaves(np.arange(len(cluster)), whole, 0)
-        _advance(k, splitter, steps, None, running, results)
+        _advance(k, (splitter, steps, int(offset)), None, running, results)
     while running:
         asked = list(running.items())
-        fits = _fit_requests([(sp, request) for _, (sp, _, request) in asked], config, wood)
-        for (k, (splitter, steps, _)), answer in zip(asked, fits, strict=True):
-            _advance(k, splitter, steps, answer, running, results)
+        answers = _answer([(sp, request, offset) for sp, _, offset, request in running.values()],
+                          union, config, wood)
+        for (k, (splitter, steps, offset, _)), answer in zip(asked, answers, strict=True):
+            _advance(k, (splitter, steps, offset), answer, running, results)
     return results
 
 
-def _all_normals(graphs: list[NeighbourGraph]) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Point normals and surface variation of every cluster, in one pass over all of them."""
-    if not graphs:
-        return []
-    sizes = np.array([g.n_points for g in graphs])
-    start = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+def _union(graphs: list[NeighbourGraph],
+           config: DetectorConfig) -> tuple[SurfaceGraph, np.ndarray]:
+    """The surface graph of all clusters together and where each cluster's points start.
+
+    No edge joins two clusters, so one pass estimates every cluster's normals and smooth
+    edges, and one region growing serves requests from several clusters.
+    """
+    sizes = np.array([g.n_points for g in graphs], np.int64)
+    start = np.cumsum(sizes) - sizes
     pairs = np.concatenate([g.pairs + s for g, s in zip(graphs, start, strict=True)])
-    union = NeighbourGraph(pairs, np.concatenate([g.points for g in graphs]), graphs[0].radius)
-    normal, variation = normals(union.points, union)
-    return [(normal[s:s + n], variation[s:s + n]) for s, n in zip(start, sizes, strict=True)]
+    graph = NeighbourGraph(pairs, np.concatenate([g.points for g in graphs]), graphs[0].radius)
+    return SurfaceGraph(graph.points, graph, config.split_angle), start
 
 
-def _advance(k, splitter, steps, answer, running, results) -> None:
-    """Runs cluster k's split to its next request for blades, or records its leaves."""
+def _advance(k, split, answer, running, results) -> None:
+    """Runs cluster k's split (splitter, steps, offset) on to its next request or its end."""
     try:
-        running[k] = (splitter, steps, steps.send(answer))
+        running[k] = (*split, split[1].send(answer))
     except StopIteration as done:
         running.pop(k, None)
         results[k] = done.value
+
+
+def _answer(asked: list[tuple[Splitter, object, int]], union: SurfaceGraph,
+            config: DetectorConfig, wood: cKDTree | None) -> list[object]:
+    """Answers every cluster's request: all fits in one call, all region growing in another."""
+    fits = [(sp, r) for sp, r, _ in asked if isinstance(r, list)]
+    grows = [(r, offset) for _, r, offset in asked if isinstance(r, Grow)]
+    fitted = iter(_fit_requests(fits, config, wood)) if fits else iter(())
+    grown = iter(union.grow_many([r.index + offset for r, offset in grows],
+                                 [r.max_variation for r, _ in grows],
+                                 grows[0][0].min_size)) if grows else iter(())
+    return [next(fitted) if isinstance(r, list) else next(grown) for _, r, _ in asked]
 
 
 def _fit_requests(requests: list[tuple[Splitter, list[np.ndarray]]], config: DetectorConfig,

@@ -84,10 +84,12 @@ class Groups:
         local = points - shift
         mean = self.mean(local)
         n = np.maximum(self.count, 1)
-        if self._full is not None:
-            outer = (local[:, :, None] * local[:, None, :]).reshape(-1, 9)
-            cov = self.sum(outer).reshape(-1, 3, 3) / n[:, None, None]
-            return mean + shift, cov - mean[:, :, None] * mean[:, None, :]
+        if self._full is not None:  # the six distinct products, each run summed in place
+            rows, cols = np.triu_indices(3)
+            upper = self.sum(local[:, rows] * local[:, cols]) / n[:, None]
+            cov = np.empty((self.k, 3, 3))
+            cov[:, rows, cols] = cov[:, cols, rows] = upper - mean[:, rows] * mean[:, cols]
+            return mean + shift, cov
         cov = np.empty((self.k, 3, 3))
         for a in range(3):
             for b in range(a, 3):

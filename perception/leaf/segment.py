@@ -178,19 +178,25 @@ class SurfaceGraph:
         Returns:
             (M,) region id per member, -1 for points no region reaches.
         """
+        return self.grow_many([members], [max_variation], min_size)[0]
+
+    def grow_many(self, member_sets: list[np.ndarray], max_variations: list[float],
+                  min_size: int) -> list[np.ndarray]:
+        """`grow` on several disjoint, unconnected point sets at once (one graph search)."""
         n = self.graph.n_points
-        variation = self.variation[members]
-        inside = np.zeros(n, bool)
-        inside[members] = True
-        smooth = np.zeros(n, bool)
-        smooth[members] = variation <= max_variation * max(float(np.median(variation)), 1e-5)
+        inside, smooth = np.zeros(n, bool), np.zeros(n, bool)
+        for members, max_variation in zip(member_sets, max_variations, strict=True):
+            variation = self.variation[members]
+            inside[members] = True
+            smooth[members] = variation <= max_variation * max(float(np.median(variation)),
+                                                               1e-5)
         a, b = self.graph.pairs[:, 0], self.graph.pairs[:, 1]
         labels = components(n, self.graph.pairs[smooth[a] & smooth[b] & self.surface_edge])
         labels[~smooth] = -1
         sizes = np.bincount(labels[labels >= 0], minlength=1)
         labels[(labels >= 0) & (sizes[np.maximum(labels, 0)] < min_size)] = -1
-        local = self.graph.pairs[inside[a] & inside[b]]
-        return renumber(attach(labels, local)[members])
+        labels = attach(labels, self.graph.pairs[inside[a] & inside[b]])
+        return [renumber(labels[members]) for members in member_sets]
 
 
 def grow_regions(

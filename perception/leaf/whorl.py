@@ -12,16 +12,14 @@ from __future__ import annotations
 
 from collections.abc import Generator
 from dataclasses import dataclass
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from perception.leaf.blade import leaf_filter
 from perception.leaf.config import DetectorConfig
 from perception.leaf.populations import normal_halves
 from perception.leaf.pose import BladeFit
-from perception.leaf.segment import SurfaceGraph
 from perception.leaf.stages import NeighbourGraph
 
 _DISTINCT_MIDRIB = 25.0  # [deg] blades of one whorl radiate; halves of one blade are parallel
@@ -32,9 +30,21 @@ T = TypeVar("T")
 _HALVINGS = 2  # rounds of halving by the normals after region growing: up to four blades
 
 
-# A split in progress: yields the point sets whose blades it needs, receives their fits (or
-# None), and returns its result. Many clusters' splits then share one `fit_blades` call.
-Steps = Generator[list[np.ndarray], list["BladeFit | None"], T]
+
+
+@dataclass(frozen=True)
+class Grow:
+    """A request for region growing on cluster points `index` (see `SurfaceGraph.grow`)."""
+
+    index: np.ndarray
+    max_variation: float
+    min_size: int
+
+
+# A split in progress: yields the point sets whose blades it needs (answered with their fits,
+# or None) or a `Grow` (answered with region ids), and returns its result. Many clusters'
+# splits then share one `fit_blades` call and one region growing per round.
+Steps = Generator["list[np.ndarray] | Grow", Any, T]
 
 
 @dataclass(frozen=True)
@@ -83,10 +93,8 @@ class Splitter:
     """
 
     def __init__(self, cluster: np.ndarray, config: DetectorConfig, graph: NeighbourGraph,
-                 point_normals: tuple[np.ndarray, np.ndarray], wood: cKDTree | None):
-        self.cluster, self.config, self.wood, self.graph = cluster, config, wood, graph
-        self.surface = SurfaceGraph(cluster, graph, config.split_angle,
-                                    point_normals=point_normals)
+                 normal: np.ndarray):
+        self.cluster, self.config, self.graph, self.normal = cluster, config, graph, normal
         self.hub = cluster.mean(axis=0)
 
     def fit(self, index: np.ndarray) -> Steps[BladeFit | None]:
@@ -102,11 +110,11 @@ class Splitter:
                 and not leaf_filter(fit, self.config) else None
                 for fit, i in zip(fits, indices, strict=True)]
 
-    def regions(self, index: np.ndarray, level: int) -> list[np.ndarray]:
+    def regions(self, index: np.ndarray, level: int) -> Steps[list[np.ndarray]]:
         """Region growing on the points `index` at a smoothness level (0 loosest)."""
         cfg = self.config
-        labels = self.surface.grow(index, cfg.split_variation / _LEVEL_STEP**level,
-                                   max(cfg.min_cluster_points // 2, 5))
+        labels = yield Grow(index, cfg.split_variation / _LEVEL_STEP**level,
+                            max(cfg.min_cluster_points // 2, 5))
         return [index[labels == r] for r in range(int(labels.max(initial=-1)) + 1)]
 
     def leaves(self, index: np.ndarray, fit: BladeFit | None, level: int) -> Steps[list[Part]]:
@@ -126,7 +134,7 @@ class Splitter:
 
     def split(self, index: np.ndarray, level: int) -> Steps[list[Part]]:
         """Region growing at `level`, each region resolved into leaves one level deeper."""
-        regions = self.regions(index, level)
+        regions = yield from self.regions(index, level)
         if len(regions) <= 1:
             if level + 1 >= self.config.split_levels:
                 return (yield from self.halve(index, None, 0))
@@ -147,7 +155,7 @@ class Splitter:
         if (rounds >= _HALVINGS or len(index) < 2 * cfg.min_cluster_points
                 or (fit is not None and one_surface(fit, cfg))):
             return keep
-        halves = normal_halves(self.cluster, self.surface.normal, self.graph.pairs, index,
+        halves = normal_halves(self.cluster, self.normal, self.graph.pairs, index,
                                cfg.split_normal_gap, max(cfg.min_cluster_points // 2, 5))
         out: list[Part] = []
         for half, half_fit in zip(halves, (yield from self.fit_many(halves)), strict=True):
