@@ -125,28 +125,26 @@ def _leaves(pts, graph, labels, off_color, wood, config) -> list[LeafDetection]:
     order = np.argsort(labels, kind="stable")
     bounds = np.searchsorted(labels[order], np.arange(n_clusters + 1))
     ids, fits = _fit_clusters(pts, labels, n_clusters, bounds, config, wood)
-    edges: ClusterEdges | None = None  # grouped on the first split that reuses the graph
-    clusters, jobs, split_at = [], [], []
-    for k, fit in zip(ids, fits, strict=True):
-        members = order[bounds[k]:bounds[k + 1]]
-        clusters.append(pts[members])
-        whole = fit if fit is not None and not leaf_filter(fit, config) else None
-        if not config.split_whorls or (whole is not None and one_surface(whole, config)):
-            jobs.append([Part(whole, np.arange(len(members)))] if whole is not None else [])
-            continue
-        if edges is None and config.split_radius <= config.eps:
-            edges = ClusterEdges(graph, labels, n_clusters)
-        sub = edges.subgraph(int(k), members) if edges is not None else None
-        split_at.append((len(jobs), (clusters[-1], whole, sub)))
-        jobs.append([])
-    for (i, _), parts in zip(split_at, split_clusters([j for _, j in split_at], config, wood),
-                             strict=True):
+    members = [order[bounds[k]:bounds[k + 1]] for k in ids]
+    wholes = [fit if fit is not None and not leaf_filter(fit, config) else None for fit in fits]
+    jobs = [[Part(w, np.arange(len(m)))] if w is not None else []
+            for w, m in zip(wholes, members, strict=True)]
+    merged = [i for i, (w, m) in enumerate(zip(wholes, members, strict=True))
+              if config.split_whorls and len(m) >= 2 * config.min_cluster_points
+              and (w is None or not one_surface(w, config))]
+    edges = None  # the DBSCAN graph's edges of the merged clusters, when the splitter reuses it
+    if merged and config.split_radius <= config.eps:
+        edges = ClusterEdges(graph, labels, n_clusters, ids[merged])
+    asks = [(pts[members[i]], wholes[i],
+             edges.subgraph(int(ids[i]), members[i]) if edges is not None else None)
+            for i in merged]
+    for i, parts in zip(merged, split_clusters(asks, config, wood), strict=True):
         jobs[i] = parts
     out: list[LeafDetection] = []
-    for cluster, parts in zip(clusters, jobs, strict=True):
+    for m, parts in zip(members, jobs, strict=True):
         for part in parts:
-            split = len(part.index) < len(cluster)
-            out += _accept(part.fit, cluster[part.index], off_color, wood, config, split)
+            split = len(part.index) < len(m)
+            out += _accept(part.fit, pts[m[part.index]], off_color, wood, config, split)
     return out
 
 

@@ -179,13 +179,20 @@ class ClusterEdges:
         graph: the graph.
         labels: (N,) cluster of each point, -1 for noise.
         n_clusters: number of clusters.
+        clusters: the clusters whose subgraphs will be taken; None for all of them.
     """
 
-    def __init__(self, graph: NeighbourGraph, labels: np.ndarray, n_clusters: int):
+    def __init__(self, graph: NeighbourGraph, labels: np.ndarray, n_clusters: int,
+                 clusters: np.ndarray | None = None):
         a, b = labels[graph.pairs[:, 0]], labels[graph.pairs[:, 1]]
         own = np.where(a == b, a, -1)
+        edges = np.arange(len(own))
+        if clusters is not None:  # sort only those clusters' edges
+            wanted = np.zeros(n_clusters + 1, bool)  # the extra entry is noise (-1)
+            wanted[clusters] = True
+            edges = np.flatnonzero(wanted[own])
         self.graph = graph
-        self.order = np.argsort(own, kind="stable")
+        self.order = edges[np.argsort(own[edges], kind="stable")]
         self.bounds = np.searchsorted(own[self.order], np.arange(n_clusters + 1))
 
     def subgraph(self, k: int, members: np.ndarray) -> NeighbourGraph:

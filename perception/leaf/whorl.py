@@ -216,6 +216,7 @@ class Splitter:
         cross = (a >= 0) & (b >= 0) & (a != b)
         if not cross.any():
             return []
-        pair_ids = np.sort(np.column_stack([a[cross], b[cross]]), axis=1)
-        uniq, counts = np.unique(pair_ids, axis=0, return_counts=True)
-        return [(int(i), int(j)) for i, j in uniq[np.argsort(-counts)]]
+        low, high = np.minimum(a[cross], b[cross]), np.maximum(a[cross], b[cross])
+        uniq, counts = np.unique(low * len(parts) + high, return_counts=True)  # one key a pair
+        return [(int(key // len(parts)), int(key % len(parts)))
+                for key in uniq[np.argsort(-counts, kind="stable")]]
