@@ -72,6 +72,9 @@ def test_subgraphs_renumber_in_order():
     edges = ClusterEdges(graph, labels, 2)
     assert {tuple(p) for p in edges.subgraph(1, np.array([3, 4])).pairs} == {(0, 1)}
     assert edges.subgraph(0, np.array([0, 1, 2])).n_points == 3
+    only = ClusterEdges(graph, labels, 2, clusters=np.array([1]))
+    assert {tuple(p) for p in only.subgraph(1, np.array([3, 4])).pairs} == {(0, 1)}
+    assert len(only.subgraph(0, np.array([0, 1, 2])).pairs) == 0
 
 
 @pytest.mark.parametrize("method", ["radius", "statistical"])
