@@ -187,10 +187,10 @@ def build_scene(config: SceneConfig | None = None, seed: int = 0) -> Scene:
     root = assemble_robot(config.ee, config.joint5_real_limit)
     _add_world(root, config)
     tree = grow_tree(config.tree_config, rng)
-    T_world_camera = _start_camera_pose(root, config)
+    T_world_camera, p_world_base = _start_poses(root, config)
     yaw = float(rng.uniform(-np.pi, np.pi)) if config.tree_yaw is None else config.tree_yaw
     T_world_tree = place_tree(tree, T_world_camera, config.camera_standoff, yaw)
-    dynamic = _dynamic_leaves(tree, T_world_tree, T_world_camera, config)
+    dynamic = _dynamic_leaves(tree, T_world_tree, T_world_camera, p_world_base, config)
     add_tree(root, tree, T_world_tree[:3, 3], yaw, dynamic, n_pool=config.n_pool)
     model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
     data = mujoco.MjData(model)
@@ -223,8 +223,11 @@ def _add_world(root: mjcf.RootElement, config: SceneConfig) -> None:
                        directional=True, diffuse=[0.6, 0.6, 0.6], castshadow=False)
 
 
-def _start_camera_pose(root: mjcf.RootElement, config: SceneConfig) -> np.ndarray:
-    """Returns T_world_camera of the wrist camera with the robot alone at its start pose."""
+def _start_poses(root: mjcf.RootElement, config: SceneConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Returns the wrist camera's T_world_camera and the arm base's position [m].
+
+    Both are read from the robot alone, compiled at its start pose.
+    """
     model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
     data = mujoco.MjData(model)
     names = SceneNames()
@@ -233,11 +236,16 @@ def _start_camera_pose(root: mjcf.RootElement, config: SceneConfig) -> np.ndarra
         data.qpos[model.jnt_qposadr[model.joint(name).id]] = q
     mujoco.mj_kinematics(model, data)
     mujoco.mj_camlight(model, data)
-    return pose_of_camera(data, model.camera(names.depth_camera).id)
+    p_world_base = data.xpos[model.body(names.arm_base).id].copy()
+    return pose_of_camera(data, model.camera(names.depth_camera).id), p_world_base
 
 
 def _dynamic_leaves(
-    tree: TreeSpec, T_world_tree: np.ndarray, T_world_camera: np.ndarray, config: SceneConfig
+    tree: TreeSpec,
+    T_world_tree: np.ndarray,
+    T_world_camera: np.ndarray,
+    p_world_base: np.ndarray,
+    config: SceneConfig,
 ) -> np.ndarray:
     """Marks the leaves on hinged petioles: within the arm's reach, those in view first.
 
@@ -247,7 +255,6 @@ def _dynamic_leaves(
     """
     R, t = T_world_tree[:3, :3], T_world_tree[:3, 3]
     centers_world = np.array([leaf.center for leaf in tree.leaves]) @ R.T + t
-    p_world_base = np.array([0.409, 0.0, HUSKY_BASE_HEIGHT + 0.251])
     in_reach = np.linalg.norm(centers_world - p_world_base, axis=1) < config.dynamic_radius
     p_cam = (centers_world - T_world_camera[:3, 3]) @ T_world_camera[:3, :3]
     depth = np.maximum(p_cam[:, 2], 1e-9)
