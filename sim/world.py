@@ -4,6 +4,11 @@ Every driver advances the same `World`: the arm while it follows a trajectory, t
 while it waits (`sleep`), the end-effector while it cuts. Parts that act on the physics at
 every step (suction, wind, the base's acceleration limits, cut detection, firmware clocks)
 register hooks, so whoever steps the world steps all of them.
+
+MuJoCo answers a state it cannot integrate (a non-finite position, speed or acceleration) with a
+warning and a silent reset to the model's defaults; the world turns that into
+`SimulationDiverged`, raised from that step and every later one until `reset`, so no part
+carries on from a state that jumped.
 """
 
 from __future__ import annotations
@@ -16,6 +21,24 @@ import numpy as np
 
 StepHook = Callable[["World"], None]
 _SLEEP = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+_BAD_STATE = tuple(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS,
+                                    mujoco.mjtWarning.mjWARN_BADQVEL,
+                                    mujoco.mjtWarning.mjWARN_BADQACC))
+
+
+class SimulationDiverged(RuntimeError):
+    """The physics produced a non-finite state; MuJoCo reset it, the world refuses to go on.
+
+    Attributes:
+        time: simulated time of the last good state [s].
+        joint: name of the joint whose degree of freedom went bad ('' when unnamed).
+    """
+
+    def __init__(self, time: float, joint: str, quantity: str) -> None:
+        self.time, self.joint = time, joint
+        where = f"joint {joint!r}" if joint else "an unnamed joint"
+        super().__init__(f"the simulation diverged at {time:.3f} s: non-finite {quantity} "
+                         f"at {where}; MuJoCo reset the state, reset the world to go on")
 
 
 @contextmanager
@@ -53,6 +76,7 @@ class World:
         self._before: list[StepHook] = []
         self._after: list[StepHook] = []
         self._on_reset: list[Callable[[], None]] = []
+        self.diverged: SimulationDiverged | None = None
 
     @property
     def timestep(self) -> float:
@@ -85,15 +109,38 @@ class World:
             self._on_reset.append(on_reset)
 
     def step(self, n: int = 1) -> None:
-        """Advances the physics `n` steps, running the hooks around each."""
+        """Advances the physics `n` steps, running the hooks around each.
+
+        Raises:
+            SimulationDiverged: a step produced a non-finite state (now, or since the last
+                reset).
+        """
         model, data = self.model, self.data
         before, after = self._before, self._after
         for _ in range(n):
+            if self.diverged is not None:
+                raise self.diverged
             for hook in before:
                 hook(self)
+            time = data.time
             mujoco.mj_step(model, data)
+            if data.time <= time:  # MuJoCo's reset after a bad state set the clock back
+                self._diverge(time)
             for hook in after:
                 hook(self)
+
+    def _diverge(self, time: float) -> None:
+        """Records the divergence MuJoCo just warned of and raises it."""
+        counts = self.data.warning.number
+        warning = max(_BAD_STATE, key=lambda w: counts[w])
+        quantity = {_BAD_STATE[0]: "position", _BAD_STATE[1]: "speed"}.get(warning,
+                                                                           "acceleration")
+        dof = int(self.data.warning[warning].lastinfo)
+        joint = ""
+        if 0 <= dof < self.model.nv:
+            joint = self.model.joint(int(self.model.dof_jntid[dof])).name
+        self.diverged = SimulationDiverged(float(time), joint, quantity)
+        raise self.diverged
 
     def forward(self) -> None:
         """Recomputes positions and derived quantities (static parts too), time unchanged."""
@@ -102,5 +149,6 @@ class World:
     def reset(self) -> None:
         """Resets the state to the model's defaults and tells the registered parts."""
         mujoco.mj_resetData(self.model, self.data)
+        self.diverged = None
         for hook in self._on_reset:
             hook()

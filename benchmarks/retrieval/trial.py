@@ -69,6 +69,7 @@ def run_trial(config: RetrievalConfig, index: int, progress: Progress | None = N
     from perception.leaf import detect_leaves
     from sim.drivers.twin import arm_drivers
     from sim.scene import build_scene
+    from sim.world import SimulationDiverged
 
     spec = TrialSpec.draw(config, index)
     wall, cpu = time.perf_counter(), time.process_time()
@@ -87,16 +88,23 @@ def run_trial(config: RetrievalConfig, index: int, progress: Progress | None = N
         start = getattr(observer, "start_trial", None)
         if callable(start):
             start(index, scene, planner)
-    with ExitStack() as stack:
-        camera = stack.enter_context(drivers[0])
-        arm = stack.enter_context(drivers[1])
-        end_effector = stack.enter_context(drivers[2])
-        sequencer = Sequencer(camera, arm, end_effector, scene.world,
-                              functools.partial(detect_leaves, config=config.detector),
-                              planner, _sequencer_config(config), Operator(), watchers)
-        start = scene.world.now()
-        result = sequencer.run()
-        sim_time = scene.world.now() - start
+    result, start = None, scene.world.now()
+    try:
+        with ExitStack() as stack:
+            camera = stack.enter_context(drivers[0])
+            arm = stack.enter_context(drivers[1])
+            end_effector = stack.enter_context(drivers[2])
+            sequencer = Sequencer(camera, arm, end_effector, scene.world,
+                                  functools.partial(detect_leaves, config=config.detector),
+                                  planner, _sequencer_config(config), Operator(), watchers)
+            result = sequencer.run()
+    except SimulationDiverged:
+        # The sequencer ended the run in FAULT with the divergence as its reason; the
+        # drivers' stops on the way out met the same stopped world.
+        if result is None:
+            raise
+    diverged = scene.world.diverged
+    sim_time = (diverged.time if diverged is not None else scene.world.now()) - start
     record = {"trial": index, "spec": dataclasses.asdict(spec), "state": result.state.value,
               "reason": result.reason, "sim_time_s": sim_time, "build_s": build_s,
               "wall_time_s": time.perf_counter() - wall,

@@ -109,7 +109,7 @@ class Sequencer:
         try:
             step = self._handlers[self.state]()
         except DEVICE_ERRORS as error:  # a lost link, or a device refusing (e.g. to arm)
-            kind = "link error" if isinstance(error, LINK_ERRORS) else "device refused"
+            kind = "link error" if isinstance(error, LINK_ERRORS) else "device error"
             step = (State.FAULT, f"{kind} while {self.state.value}: "
                                  f"{type(error).__name__}: {error}")
         except BaseException:

@@ -36,6 +36,9 @@ class CaptureReading:
     captured: bool
 
 
+NO_CAPTURE = CaptureReading(0.0, np.full(2, np.nan), float("nan"), False)
+
+
 def measure_capture(physics: ApproachPhysics, leaf: int, blade_share: float) -> CaptureReading:
     """Measures the capture of leaf `leaf` by the opening at the current state.
 

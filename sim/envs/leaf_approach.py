@@ -20,6 +20,7 @@ from sim.envs.config import ApproachEnvConfig, ResetRanges, RewardWeights
 from sim.envs.observations import STATE_SIZE, state_vector
 from sim.envs.scenes import SceneCache, bare_planning_model
 from sim.envs.task import Episode, LeafApproachTask, StepOutcome
+from sim.world import SimulationDiverged
 
 
 class LeafApproachEnv(gymnasium.Env):
@@ -28,10 +29,12 @@ class LeafApproachEnv(gymnasium.Env):
     The arm stands before a procedural tree in the twin; a target leaf is drawn at reset.
     An episode ends with success when the leaf is captured (blade inside the chamber, petiole
     across the cutting plane inside the opening), with failure on a collision of the arm with
-    wood, the ground, the Husky or itself, or on a joint-limit breach, and is truncated at the
-    time limit. `info["is_success"]` tells which; `info["reward_terms"]` holds the named terms
-    whose sum is the reward; `info["cause"]` the reason an episode ended; `blade_inside`,
-    `petiole_crossing` and `stem_left` [m] (0 without a crossing) the capture measurement.
+    wood, the ground, the Husky or itself, on a joint-limit breach, or when the physics
+    diverges (cause `diverged`, no reward, the last good observation; `info["error"]` says
+    where), and is truncated at the time limit. `info["is_success"]` tells which;
+    `info["reward_terms"]` holds the named terms whose sum is the reward; `info["cause"]` the
+    reason an episode ended; `blade_inside`, `petiole_crossing` and `stem_left` [m] (0 without
+    a crossing) the capture measurement.
 
     Observation `state` (float32, frames and units in the names; with
     `obs_mode="state+depth"` a dict of `state` and `depth`):
@@ -93,6 +96,7 @@ class LeafApproachEnv(gymnasium.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         self.observation_space = observation_space(self.config)
         self.episode: Episode | None = None
+        self._last_observation: Any = None
         self._viewer: Any = None
 
     def reset(self, *, seed: int | None = None,
@@ -100,7 +104,8 @@ class LeafApproachEnv(gymnasium.Env):
         """Draws a new episode from `self.np_random` (seeded by `seed`)."""
         super().reset(seed=seed)
         self.episode = self.task.initialize_episode(self.np_random)
-        return self._observation(), self._info(None)
+        self._last_observation = self._observation()
+        return self._last_observation, self._info(None)
 
     def step(self, action: np.ndarray) -> tuple[Any, float, bool, bool, dict]:
         """Applies one action for `control_dt` of simulated time."""
@@ -113,11 +118,22 @@ class LeafApproachEnv(gymnasium.Env):
         q_target, qd_target = self.actions.targets(action, physics.joint_targets(),
                                                    physics.joint_positions())
         physics.command(q_target, qd_target)
-        physics.advance(self.config.control_dt)
+        try:
+            physics.advance(self.config.control_dt)
+        except SimulationDiverged as error:
+            return self._diverged(error)
         outcome = self.task.evaluate(self.episode)
         truncated = not outcome.terminated and self.task.truncated(self.episode)
-        return (self._observation(), outcome.reward, outcome.terminated, truncated,
+        self._last_observation = self._observation()
+        return (self._last_observation, outcome.reward, outcome.terminated, truncated,
                 self._info(outcome))
+
+    def _diverged(self, error: SimulationDiverged) -> tuple[Any, float, bool, bool, dict]:
+        """Ends the episode on a diverged simulation; the observation is the last good one."""
+        assert self.episode is not None
+        outcome = self.task.diverged(self.episode)
+        info = {**self._info(outcome), "error": str(error)}
+        return self._last_observation, outcome.reward, True, False, info
 
     def _observation(self) -> Any:
         episode = self.episode

@@ -21,13 +21,14 @@ import numpy as np
 from control.approach import LeafTarget, PlanConfig
 from control.approach.target import approach_frames
 from control.geometry import mat_to_quat, quat_to_mat, rotation_z, site_pose
-from sim.envs.capture import CaptureReading, measure_capture
+from sim.envs.capture import NO_CAPTURE, CaptureReading, measure_capture
 from sim.envs.config import ApproachEnvConfig
 from sim.envs.leaf_state import LeafPoints, leaf_points
 from sim.envs.scenes import SceneCache, TreeScene, base_qpos_index
 from sim.envs.targets import perceive, truth_in_base
 
 CUT_MARGIN = PlanConfig().cut_margin  # the cut lies this far past the blade base [m]
+TERMS = ("progress", "alignment", "capture", "collision", "joint_limit", "time")
 
 
 @dataclass
@@ -65,7 +66,8 @@ class StepOutcome:
     Attributes:
         terms: the named reward terms; the reward is their sum.
         terminated: the episode ended (capture, collision or joint-limit breach).
-        cause: 'captured', 'collision_<wood|ground|husky|self>', 'joint_limit', or ''.
+        cause: 'captured', 'collision_<wood|ground|husky|self>', 'joint_limit', 'diverged'
+            (the physics produced a non-finite state), or ''.
         capture: the capture measurement.
     """
 
@@ -218,6 +220,14 @@ class LeafApproachTask:
         episode.potential, episode.alignment = potential, alignment
         episode.steps += 1
         return StepOutcome(terms, bool(cause), cause, capture)
+
+    def diverged(self, episode: Episode) -> StepOutcome:
+        """The outcome of a step whose physics diverged: the episode ends and earns nothing.
+
+        MuJoCo has reset the scene's state by then, so nothing of it is judged.
+        """
+        episode.steps += 1
+        return StepOutcome(dict.fromkeys(TERMS, 0.0), True, "diverged", NO_CAPTURE)
 
     def truncated(self, episode: Episode) -> bool:
         """True once the episode has run its time limit."""

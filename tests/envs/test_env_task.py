@@ -7,7 +7,7 @@ from control.geometry import invert, site_pose
 from sim.envs.capture import measure_capture
 from sim.envs.policies import ScriptedApproach
 from sim.envs.scenes import base_qpos_index
-from sim.envs.task import alignment_score, approach_potential
+from sim.envs.task import TERMS, alignment_score, approach_potential
 
 
 def _place(env, q):
@@ -69,6 +69,20 @@ def test_the_arm_in_the_ground_is_a_collision_that_ends_the_episode(env):
     assert outcome.terminated and outcome.cause == "collision_ground"
     assert outcome.terms["collision"] == -env.config.reward.collision
     assert not env._info(outcome)["is_success"]
+
+
+def test_a_diverged_simulation_ends_the_episode_with_the_last_good_observation(env):
+    observation, _ = env.reset(seed=1)
+    physics = env.episode.tree.physics
+    observation, *_ = env.step(np.zeros(6, dtype=np.float32))
+    physics.data.qvel[physics.dof_index[0]] = np.inf  # what an exploding contact leaves
+    after, reward, terminated, truncated, info = env.step(np.zeros(6, dtype=np.float32))
+    assert terminated and not truncated and info["cause"] == "diverged"
+    assert not info["is_success"] and "diverged" in info["error"]
+    assert reward == 0.0 and set(info["reward_terms"]) == set(TERMS)
+    np.testing.assert_array_equal(after, observation)
+    env.reset(seed=1)  # a reset brings the world back
+    assert not env.step(np.zeros(6, dtype=np.float32))[2]
 
 
 def test_the_arm_in_the_wood_is_a_collision_with_wood(env):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from control.interfaces import Clock
-from sim.world import World
+from sim.world import SimulationDiverged, World
 
 PENDULUM = """<mujoco><option timestep="0.01"/><worldbody>
 <body name="bob" pos="0 0 1"><joint name="swing" type="hinge" axis="0 1 0"/>
@@ -47,3 +47,19 @@ def test_reset_restores_the_state_and_tells_the_parts(world):
 def test_sleep_rejects_a_bad_duration(world, seconds):
     with pytest.raises(ValueError, match="finite duration"):
         world.sleep(seconds)
+
+
+def test_a_diverged_state_stops_the_world_until_reset(world):
+    after = []
+    world.add_hook(after=lambda w: after.append(w.time))
+    world.sleep(0.1)
+    world.data.qvel[0] = np.inf  # what an exploding contact leaves behind
+    with pytest.raises(SimulationDiverged, match=r"0\.100 s.*speed.*'swing'") as raised:
+        world.step()
+    assert raised.value.time == pytest.approx(0.1) and raised.value.joint == "swing"
+    assert len(after) == 10  # the after-hooks never saw the reset state
+    with pytest.raises(SimulationDiverged):  # nothing goes on from the jumped state
+        world.sleep(0.05)
+    world.reset()
+    world.step(3)
+    assert world.time == pytest.approx(0.03)
