@@ -22,10 +22,17 @@ from sim.scene import Scene
 _VERSION = 2  # bump when what counts as approachable changes
 
 
-def cached_candidates(scene: Scene, q_start: np.ndarray,
+def cached_candidates(scene: Scene, q_start: np.ndarray, planning: PlanConfig,
                       find: Callable[[], tuple[int, ...]]) -> tuple[int, ...]:
-    """The scene's candidates from the disk cache, or `find()` (then stored)."""
-    path = _cache_path(_key(scene, q_start))
+    """The scene's candidates from the disk cache, or `find()` (then stored).
+
+    Args:
+        scene: the scene.
+        q_start: (6,) the arm's start pose [rad].
+        planning: the settings of the planner `find` uses (part of the key).
+        find: finds the candidates when the cache has none.
+    """
+    path = _cache_path(_key(scene, q_start, planning))
     try:
         return tuple(int(i) for i in json.loads(path.read_text())["candidates"])
     except (OSError, ValueError, KeyError, TypeError):
@@ -41,7 +48,7 @@ def cached_candidates(scene: Scene, q_start: np.ndarray,
     return found
 
 
-def _key(scene: Scene, q_start: np.ndarray) -> bytes:
+def _key(scene: Scene, q_start: np.ndarray, planning: PlanConfig) -> bytes:
     tree, config = scene.tree, scene.config
     leaves = np.array([np.concatenate([leaf.petiole_base, leaf.blade_base, leaf.tip,
                                        leaf.R.ravel(), [leaf.length, leaf.width]])
@@ -49,7 +56,7 @@ def _key(scene: Scene, q_start: np.ndarray) -> bytes:
     wood = np.array([np.concatenate([b.start, b.end, [b.radius]]) for b in tree.branches])
     arrays = (leaves, wood, scene.T_world_tree, scene.T_world_base(), np.asarray(q_start),
               scene.leaves.reachable.astype(float), np.array([_VERSION, config.joint5_real_limit]))
-    text = f"{config.ee}|{config.setting}|{PlanConfig()!r}".encode()
+    text = f"{config.ee}|{config.setting}|{planning!r}".encode()
     return text + b"".join(np.ascontiguousarray(a, dtype=float).tobytes() for a in arrays)
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from control.approach import ApproachPlan
 from control.geometry import invert, site_pose
-from sim.envs.scenes import bare_planning_model, planner_for
+from sim.envs.scenes import bare_planning_model, plan_config, planner_for
 from sim.envs.targets import truth_in_base
 
 
@@ -66,7 +66,7 @@ class ScriptedApproach:
         T_base_world = invert(physics.T_world_base())
         target = (episode.perceived if episode.perceived is not None
                   else truth_in_base(episode.state, T_base_world))
-        planner = planner_for(episode.tree.scene)
+        planner = planner_for(episode.tree.scene, plan_config(env.config))
         plan = self.plan = planner.plan(physics.joint_positions(), target)
         self._index = 0
         if plan.success and plan.trajectory is not None:

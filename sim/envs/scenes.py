@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from control.approach import ApproachPlanner
+from control.approach import ApproachPlanner, PlanConfig
 from control.geometry import invert
 from control.robot.planning import build_planning_model, tree_obstacles
 from sim.config import SceneConfig
@@ -26,6 +26,9 @@ from sim.envs.targets import approachable_leaves
 from sim.scene import Scene, build_scene
 
 WOOD_MARGIN = 0.1  # wood this far beyond the opening's reach is kept as obstacles [m]
+# Room the plans leave between the twist IK's joint-limit margin and themselves [rad]: the arm
+# tracks its targets within a few milliradians, so a plan on the IK's own margin would stall.
+TRACKING_ROOM = 0.01
 
 
 @dataclass
@@ -59,13 +62,24 @@ def scene_config(config: ApproachEnvConfig) -> SceneConfig:
                        max_dynamic_leaves=config.max_dynamic_leaves, n_pool=1)
 
 
-def planner_for(scene: Scene) -> ApproachPlanner:
+def plan_config(config: ApproachEnvConfig) -> PlanConfig:
+    """The planner's settings for plans the environment's actions can follow.
+
+    The twist action's IK keeps the joints `limit_margin` from their limits, so the plans keep
+    that and `TRACKING_ROOM` more (the planner's own default margin is smaller).
+    """
+    default = PlanConfig()
+    margin = max(default.joint_limit_margin, config.limit_margin + TRACKING_ROOM)
+    return PlanConfig(joint_limit_margin=margin)
+
+
+def planner_for(scene: Scene, config: PlanConfig) -> ApproachPlanner:
     """An approach planner whose obstacles are the scene's wood at the arm's current pose."""
     T_base_tree = invert(scene.T_world_base()) @ scene.T_world_tree
     obstacles = tree_obstacles(scene.tree, T_base_tree, center=np.zeros(3),
                                radius=scene.reach + WOOD_MARGIN)
     model, spec = build_planning_model(scene.config.ee, obstacles, scene.config.joint5_real_limit)
-    return ApproachPlanner(model, spec)
+    return ApproachPlanner(model, spec, config)
 
 
 @functools.cache
@@ -81,8 +95,10 @@ def build_tree_scene(config: ApproachEnvConfig, tree_seed: int) -> TreeScene:
     physics = ApproachPhysics(scene)
     q_start = physics.joint_positions()
     base_qpos = scene.data.qpos[base_qpos_index(scene)].copy()
+    planning = plan_config(config)
     candidates = cached_candidates(
-        scene, q_start, lambda: approachable_leaves(scene, planner_for(scene), q_start))
+        scene, q_start, planning,
+        lambda: approachable_leaves(scene, planner_for(scene, planning), q_start))
     return TreeScene(tree_seed, scene, physics, candidates, q_start, base_qpos)
 
 
