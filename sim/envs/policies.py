@@ -58,10 +58,15 @@ class ScriptedApproach:
         self.plan: ApproachPlan | None = None
         self.lag, self.approach_lag = lag, approach_lag
         self._env = None
+        self._kinematics: mink.Configuration | None = None
+        self._site = ""
+        self._approach_start = 0
 
     def reset(self, env) -> None:
         """Plans the current episode's target from the arm's current joints."""
         self._env = env = env.unwrapped
+        model, spec = bare_planning_model(env.config.ee)
+        self._kinematics, self._site = mink.Configuration(model), spec.opening_site
         episode, physics = env.episode, env.episode.tree.physics
         T_base_world = invert(physics.T_world_base())
         target = (episode.perceived if episode.perceived is not None
@@ -71,6 +76,7 @@ class ScriptedApproach:
         self._index = 0
         if plan.success and plan.trajectory is not None:
             self._q = plan.trajectory.positions
+            self._approach_start = plan.approach_start
             self._poses = _opening_poses(env.config.ee, self._q)
             self._approach_speed = planner.config.approach_speed
             self._samples_per_step = env.config.control_dt / planner.config.control_dt
@@ -81,11 +87,11 @@ class ScriptedApproach:
         if env is None or self.plan is None or not self.plan.success:
             return np.zeros(6, dtype=np.float32)
         T_now = env.episode.tree.physics.T_base_opening()
-        lag = self.approach_lag if self._index >= self.plan.approach_start else self.lag
+        lag = self.approach_lag if self._index >= self._approach_start else self.lag
         if np.linalg.norm(T_now[:3, 3] - self._poses[self._index][:3, 3]) <= lag:
             self._index = self._next_index(env.config)
         if env.config.control == "ee_twist":
-            action = self._twist_toward(env, self._poses[self._index])
+            action = self._twist_toward(env, self._q[self._index])
         else:
             action = self._step_toward(env, self._q[self._index])
         return (action / max(1.0, float(np.max(np.abs(action))))).astype(np.float32)
@@ -95,7 +101,7 @@ class ScriptedApproach:
         assert self.plan is not None
         here = self._poses[self._index]
         ahead = self._poses[self._index:]
-        approach = np.arange(self._index, len(self._poses)) >= self.plan.approach_start
+        approach = np.arange(self._index, len(self._poses)) >= self._approach_start
         speed = np.where(approach, min(self._approach_speed, config.max_linear_speed),
                          config.max_linear_speed)
         moved = np.linalg.norm(ahead[:, :3, 3] - here[:3, 3], axis=1)
@@ -108,16 +114,22 @@ class ScriptedApproach:
         last = len(ahead) - 1 if len(blocked) == 0 else max(int(blocked[0]) - 1, 1)
         return min(self._index + last, len(self._poses) - 1)
 
-    def _twist_toward(self, env, T_reference: np.ndarray) -> np.ndarray:
-        """The twist from the commanded opening pose to the reference in one step, normalised.
+    def _twist_toward(self, env, q_reference: np.ndarray) -> np.ndarray:
+        """The twist of the opening that moves the commanded joints onto the reference's.
 
-        From the commanded pose (the servos' targets), not the measured one: the arm follows
-        its targets with a lag that the twist must not add again.
+        The opening's Jacobian at the commanded joints (the servos' targets, not the measured
+        ones: the arm follows its targets with a lag that the twist must not add again) times
+        the joint step to the plan, normalised. A twist of the joint step, not of the pose
+        error: the pose error alone lets the IK slide onto another arm configuration with the
+        same opening pose (elbow or wrist flipped), from where the plan's path runs through
+        a singularity; the joint step keeps the arm on the plan's branch.
         """
+        assert self._kinematics is not None
         targets = env.episode.tree.physics.joint_targets()
-        T_commanded = _opening_poses(env.config.ee, targets[None])[0]
-        error = mink.SE3.from_matrix(T_commanded).inverse() @ mink.SE3.from_matrix(T_reference)
-        return error.log() / env.config.control_dt / env.actions.scale
+        self._kinematics.update(targets)
+        J_opening = self._kinematics.get_frame_jacobian(self._site, "site")
+        twist = J_opening @ (q_reference - targets) / env.config.control_dt
+        return twist / env.actions.scale
 
     def _step_toward(self, env, q_reference: np.ndarray) -> np.ndarray:
         physics = env.episode.tree.physics
