@@ -3,9 +3,10 @@
 `ScriptedApproach` plans the target with `control.approach` at reset (the offset pose one leaf
 length beyond the tip, then the straight line in) from what the policy may know: the target as
 observed (perceived or ground truth) and the tree's wood as the planner's obstacles. It then
-tracks the plan: in `ee_twist` control as twists of the opening toward the planned opening
-pose one control step ahead, in `joint_delta` control as steps toward the planned joints. A
-reference that the bounded action cannot reach in one step is slowed down to what it can.
+tracks the plan: in `ee_twist` control as the twists of the opening that move the arm's joints
+onto the plan's next sample, in `joint_delta` control as steps toward the planned joints. A
+reference that the bounded action cannot reach in one step is slowed down to what it can. The
+plans keep the twist IK's joint-limit margin (`sim.envs.scenes.plan_config`).
 `UniformRandom` draws every action uniformly from the action space.
 """
 
