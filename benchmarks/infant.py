@@ -61,6 +61,8 @@ class InfantBenchConfig:
         sweep_epochs: Most epochs per sweep setting.
         images: Table 2.3's image baselines (None: left out).
         threads: Torch CPU threads (1: one-core figures).
+        only_images: Run Table 2.3 alone (the box-model tables, held-out sources and sweep
+            left out); needs `images`.
     """
 
     videos: int = 120
@@ -73,8 +75,11 @@ class InfantBenchConfig:
     sweep_epochs: int = 150
     images: ImageBenchConfig | None = field(default_factory=ImageBenchConfig)
     threads: int = 1
+    only_images: bool = False
 
     def __post_init__(self) -> None:
+        if self.only_images and self.images is None:
+            raise ValueError("only_images needs the image part (images is None)")
         unknown = [m for m in self.models if m not in BOX_MODELS]
         if unknown or not self.models:
             raise ValueError(f"models {unknown or '[]'}: choose from {list(BOX_MODELS)}")
@@ -130,9 +135,21 @@ def _held_out_data(config: InfantBenchConfig) -> tuple[dict, dict]:
     return held, {"source": IMPORTED_FROM, "unchanged": unchanged}
 
 
+def _run_images_only(config: InfantBenchConfig, on_epoch: EpochCallback | None) -> dict:
+    """Table 2.3 alone: the "table_2_3" part exactly as `run` makes it, and the wall time."""
+    assert config.images is not None  # checked by InfantBenchConfig
+    start = time.perf_counter()
+    result: dict = {"config": asdict(config)}
+    result["table_2_3"] = run_images(replace(config.images, seed=config.seed), on_epoch)
+    result["wall_time_s"] = time.perf_counter() - start
+    return json_safe(result)
+
+
 def run(config: InfantBenchConfig, on_epoch: EpochCallback | None = None) -> dict:
     """Every table's numbers, JSON-safe; `on_epoch` follows the training runs."""
     torch.set_num_threads(config.threads)
+    if config.only_images:
+        return _run_images_only(config, on_epoch)
     start = time.perf_counter()
     dataset = generate_dataset(family_config(TRAIN_SOURCE, config.videos, config.seed))
     base = TrainConfig(epochs=config.epochs, seed=config.seed)
@@ -233,7 +250,9 @@ def goals_met(held_out: dict) -> dict[str, bool]:
 
 
 def report(result: dict) -> str:
-    """The benchmark's tables as text, every number as in `result`."""
+    """The benchmark's tables as text, every number as in `result` (Table 2.3 alone if so run)."""
+    if result["config"].get("only_images"):
+        return "\n\n".join(_table_2_3_text(result["table_2_3"]))
     reports = result["models"]
     parts = [_subjects_text(result)]
     parts.append(parameter_table({r["model"]: r["params"] for r in reports if r["params"]}))
@@ -302,7 +321,12 @@ def _roc_plot(plt, path: Path, reports: list[dict]) -> None:
 
 
 def write_plots(result: dict, out: Path) -> list[Path]:
-    """Figs 2.3-2.4 (duration shares beside the dissertation's) and the ROC curves; their paths."""
+    """Figs 2.3-2.4 (duration shares beside the dissertation's) and the ROC curves; their paths.
+
+    A Table 2.3-only result has none of them.
+    """
+    if result["config"].get("only_images"):
+        return []
     import matplotlib
 
     matplotlib.use("Agg")

@@ -388,7 +388,7 @@ def _bench(args: argparse.Namespace) -> int:
 
     images = ImageBenchConfig(
         videos=args.image_videos,
-        held_out_videos=max(4, args.held_out_videos // 4),
+        held_out_videos=args.image_held_out_videos,
         image_px=args.image_px,
         cnn_epochs=args.cnn_epochs,
         lstm_epochs=args.lstm_epochs,
@@ -406,6 +406,7 @@ def _bench(args: argparse.Namespace) -> int:
         sweep_epochs=args.sweep_epochs,
         images=None if args.no_images else images,
         threads=args.threads,
+        only_images=args.only_images,
     )
     progress = _Progress()
     result = run(config, progress)
@@ -523,7 +524,7 @@ def _add_model_commands(sub: argparse._SubParsersAction) -> None:
 
 
 def _add_bench_command(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("bench", help="Tables 2.5-2.7 and Figs 2.3-2.4 on generated data")
+    p = sub.add_parser("bench", help="Tables 2.3, 2.5-2.7 and Figs 2.3-2.4 on generated data")
     p.add_argument("--out", type=Path, default=Path("out/infant"), help="folder for the results")
     p.add_argument("--videos", type=positive_int, default=120, help="training-source videos")
     p.add_argument(
@@ -541,9 +542,21 @@ def _add_bench_command(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--models", nargs="+", default=list(BOX_MODELS), choices=BOX_MODELS)
     p.add_argument("--no-sweep", action="store_true", help="leave out Table 2.6")
     p.add_argument("--sweep-epochs", type=positive_int, default=150)
-    p.add_argument("--no-images", action="store_true", help="leave out Table 2.3")
+    images = p.add_mutually_exclusive_group()
+    images.add_argument("--no-images", action="store_true", help="leave out Table 2.3")
+    images.add_argument(
+        "--only-images",
+        action="store_true",
+        help="run Table 2.3 alone (image baselines and MLP/BabyNet/E-BabyNet on the same videos)",
+    )
     p.add_argument(
         "--image-videos", type=positive_int, default=24, help="rendered videos for Table 2.3"
+    )
+    p.add_argument(
+        "--image-held-out-videos",
+        type=positive_int,
+        default=8,
+        help="rendered videos of the held-out source for Table 2.3",
     )
     p.add_argument("--image-px", type=positive_int, default=112, help="frame side [px]")
     p.add_argument("--cnn-epochs", type=positive_int, default=6, help="most ResNet epochs")

@@ -181,3 +181,41 @@ def test_bench_defaults_are_the_documented_run():
     args = parser.parse_args(["infant", "bench"])
     assert (args.videos, args.held_out_videos, args.epochs) == (120, 30, 300)
     assert args.dropouts == [0.2, 0.4, 0.6] and not args.no_images and args.image_px == 112
+    assert (args.image_videos, args.image_held_out_videos) == (24, 8) and not args.only_images
+
+
+def test_bench_runs_table_2_3_alone(tmp_path, capsys):
+    out = tmp_path / "t23"
+    sizes = ["--image-videos", "6", "--image-held-out-videos", "1", "--image-px", "32"]
+    epochs = ["--cnn-epochs", "1", "--lstm-epochs", "1", "--epochs", "1"]
+    assert _run("bench", "--out", str(out), "--only-images", *sizes, *epochs) == 0
+    printed = capsys.readouterr().out
+    result = json.loads((out / "results.json").read_text())
+    assert set(result) == {"config", "table_2_3", "wall_time_s", "plots"}
+    assert result["config"]["only_images"] and result["plots"] == []
+    part = result["table_2_3"]
+    assert part["frames"] == {"videos": 6, "px": 32} and part["config"]["held_out_videos"] == 1
+    labels = [r["label"] for r in part["models"]]
+    assert labels == [
+        "resnet",
+        "resnet_lstm",
+        "resnet+DA",
+        "resnet_lstm+DA",
+        "olstm",
+        "mlp",
+        "babynet",
+        "ebabynet",
+    ]
+    assert "Table 2.3" in printed and "Table 2.5" not in printed
+    # The dissertation's row beside ours: ResNet+DA's accuracies, precision and recall.
+    assert "94.6/53.6/58.2" in printed and "0.68 / 0.45" in printed and "0.62 / 0.52" in printed
+    for r in part["models"]:
+        assert f"{r['params']}" in printed and {"train", "val"} <= set(r["splits"])
+    assert sorted(p.name for p in out.iterdir()) == ["results.json"]
+
+
+def test_bench_refuses_only_and_no_images_together(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        _run("bench", "--out", str(tmp_path / "b"), "--only-images", "--no-images")
+    assert exit_.value.code == 2 and "not allowed with" in capsys.readouterr().err
+    assert not (tmp_path / "b").exists()

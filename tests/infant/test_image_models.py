@@ -88,7 +88,7 @@ def frames_dir(tmp_path_factory):
     return data
 
 
-@pytest.mark.parametrize("model", ["resnet", "olstm"])
+@pytest.mark.parametrize("model", ["resnet", "resnet_lstm", "olstm"])
 def test_image_models_train_and_evaluate_from_the_cli(tmp_path, frames_dir, model, capsys):
     data = frames_dir
     ckpt = tmp_path / "m.pt"
