@@ -1,8 +1,9 @@
 """Which leaves an episode may target, and the target as the detector perceives it.
 
 A candidate is a hinged, healthy, attached leaf for which `control.approach` finds a
-collision-free, limit-respecting offset-and-line approach from the scene's start pose: the
-task is solvable by construction, and how well a policy executes it is left to the physics.
+collision-free, limit-respecting offset-and-line approach from the scene's start pose; reset
+plans the drawn one again from the pose it draws (`sim.envs.task`), so the task is solvable by
+construction, and how well a policy executes it is left to the physics.
 A perceived target is the point-cloud detector's estimate from the wrist camera at reset,
 matched to the candidate it is of.
 """

@@ -8,7 +8,8 @@ episode has ended.
 Reset draws, in order: the tree seed (from the pool), the Husky's planar offset and the arm's
 joints around the start pose (redrawn until nothing hard touches the arm), and the target among
 the tree's candidates (`sim.envs.targets`; for a perceived target, those the detector finds in
-the wrist camera's view, with the depth noise drawn from the same generator).
+the wrist camera's view, with the depth noise drawn from the same generator) that the planner
+can approach from the drawn pose (redrawn among the others where it cannot).
 """
 
 from __future__ import annotations
@@ -20,11 +21,11 @@ import numpy as np
 
 from control.approach import LeafTarget, PlanConfig
 from control.approach.target import approach_frames
-from control.geometry import mat_to_quat, quat_to_mat, rotation_z, site_pose
+from control.geometry import invert, mat_to_quat, quat_to_mat, rotation_z, site_pose
 from sim.envs.capture import NO_CAPTURE, CaptureReading, measure_capture
 from sim.envs.config import ApproachEnvConfig
 from sim.envs.leaf_state import LeafPoints, leaf_points
-from sim.envs.scenes import SceneCache, TreeScene, base_qpos_index
+from sim.envs.scenes import SceneCache, TreeScene, base_qpos_index, plan_config, planner_for
 from sim.envs.targets import perceive, truth_in_base
 
 CUT_MARGIN = PlanConfig().cut_margin  # the cut lies this far past the blade base [m]
@@ -121,11 +122,9 @@ class LeafApproachTask:
             tree = self.scenes.get(ranges.tree_seed_offset + int(rng.integers(ranges.tree_seeds)))
             if not tree.candidates or not self._place_robot(tree, rng):
                 continue
-            choices = self._choices(tree, rng)
-            if not choices:
-                continue
-            leaf = sorted(choices)[int(rng.integers(len(choices)))]
-            return self._episode(tree, leaf, choices[leaf])
+            episode = self._approachable_episode(tree, self._choices(tree, rng), rng)
+            if episode is not None:
+                return episode
         raise RuntimeError(
             f"no target in {ranges.max_draws} draws from tree seeds "
             f"{ranges.tree_seed_offset}..{ranges.tree_seed_offset + ranges.tree_seeds - 1} "
@@ -158,6 +157,24 @@ class LeafApproachTask:
         width, height = tree.scene.config.camera_resolution
         camera = tree.physics.renderer(width, height)
         return perceive(tree.scene, camera, rng, tree.candidates)
+
+    def _approachable_episode(self, tree: TreeScene, choices: dict,
+                              rng: np.random.Generator) -> Episode | None:
+        """An episode on a drawn choice the planner can approach from the drawn pose, or None.
+
+        The candidates were planned from the scene's nominal pose; the drawn base offset and
+        joints can take a borderline leaf out of the planner's reach, so each drawn leaf is
+        planned from the pose the episode starts at, and one that fails is not drawn again.
+        """
+        remaining, planner = sorted(choices), None
+        while remaining:
+            leaf = remaining.pop(int(rng.integers(len(remaining))))
+            episode = self._episode(tree, leaf, choices[leaf])
+            planner = planner or planner_for(tree.scene, plan_config(self.config))
+            target = truth_in_base(episode.state, invert(tree.physics.T_world_base()))
+            if planner.plan(tree.physics.joint_positions(), target).success:
+                return episode
+        return None
 
     def _episode(self, tree: TreeScene, leaf: int, perceived: LeafTarget | None) -> Episode:
         """A new episode on `leaf`, its goal fixed to the leaf's carrier body.

@@ -154,3 +154,15 @@ def test_reset_draws_the_robot_pose_from_the_seed_within_its_ranges(env):
         draws.setdefault(seed, []).append(q)
     np.testing.assert_array_equal(draws[10][0], draws[10][1])
     assert not np.allclose(draws[10][0], draws[11][0])
+
+
+def test_reset_draws_again_where_the_drawn_pose_has_no_plan(env):
+    env.reset(seed=0)
+    tree, approachable = env.episode.tree, env.episode.leaf
+    out_of_reach = int(np.flatnonzero(~tree.scene.leaves.reachable)[0])
+    rng = np.random.default_rng(0)
+    assert env.task._approachable_episode(tree, {out_of_reach: None}, rng) is None
+    for seed in range(3):  # whichever is drawn first, the episode is on the approachable one
+        episode = env.task._approachable_episode(
+            tree, {out_of_reach: None, approachable: None}, np.random.default_rng(seed))
+        assert episode is not None and episode.leaf == approachable
