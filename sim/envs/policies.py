@@ -72,7 +72,7 @@ class ScriptedApproach:
         T_base_world = invert(physics.T_world_base())
         target = (episode.perceived if episode.perceived is not None
                   else truth_in_base(episode.state, T_base_world))
-        planner = planner_for(episode.tree.scene, plan_config(env.config))
+        planner = episode.planner or planner_for(episode.tree.scene, plan_config(env.config))
         plan = self.plan = planner.plan(physics.joint_positions(), target)
         self._index = 0
         if plan.success and plan.trajectory is not None:

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from control.approach import LeafTarget, PlanConfig
+from control.approach import ApproachPlanner, LeafTarget, PlanConfig
 from control.approach.target import approach_frames
 from control.geometry import invert, mat_to_quat, quat_to_mat, rotation_z, site_pose
 from sim.envs.capture import NO_CAPTURE, CaptureReading, measure_capture
@@ -48,6 +48,8 @@ class Episode:
         potential: the approach potential after the last step [m].
         alignment: the alignment score after the last step [-].
         steps: control steps taken.
+        planner: the approach planner of this episode's scene at the drawn pose (its wood as
+            obstacles), which found the target approachable; a scripted policy plans with it.
     """
 
     tree: TreeScene
@@ -58,6 +60,7 @@ class Episode:
     potential: float = 0.0
     alignment: float = 0.0
     steps: int = 0
+    planner: ApproachPlanner | None = None
 
 
 @dataclass(frozen=True)
@@ -173,6 +176,7 @@ class LeafApproachTask:
             planner = planner or planner_for(tree.scene, plan_config(self.config))
             target = truth_in_base(episode.state, invert(tree.physics.T_world_base()))
             if planner.plan(tree.physics.joint_positions(), target).success:
+                episode.planner = planner
                 return episode
         return None
 
