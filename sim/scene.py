@@ -14,11 +14,11 @@ import numpy as np
 from dm_control import mjcf
 
 from control.geometry import body_pose
-from control.robot import collision
 from control.robot.description import base_description
 from control.robot.mjcf import assemble_robot
 from control.robot.poses import arm_pose
 from control.robot.spec import reach_bound
+from sim.backdrop import add_backdrop
 from sim.config import PhysicsConfig, SceneConfig
 from sim.leaves import LeafRegistry
 from sim.mjcf_export import inline_assets
@@ -177,20 +177,11 @@ def _add_world(root: mjcf.RootElement, config: SceneConfig) -> None:
     # them; the robot's tree has actuators and never sleeps.
     root.option.flag.sleep = "enable"
     visual = root.visual
-    visual.get_children("global").offwidth = 1280
-    visual.get_children("global").offheight = 720
     visual.map.znear = 0.01
     visual.map.zfar = 50.0
     visual.headlight.ambient = [0.35, 0.35, 0.35]
     visual.headlight.diffuse = [0.5, 0.5, 0.5]
-    root.asset.add("texture", name="sky", type="skybox", builtin="gradient",
-                   rgb1=[0.62, 0.75, 0.9], rgb2=[0.95, 0.95, 0.95], width=256, height=256)
-    floor_tex = root.asset.add("texture", name="floor", type="2d", builtin="checker",
-                               rgb1=[0.42, 0.38, 0.32], rgb2=[0.36, 0.33, 0.28],
-                               width=512, height=512)
-    root.asset.add("material", name="floor", texture=floor_tex, texrepeat=[8, 8], reflectance=0.0)
-    root.worldbody.add("geom", name="ground", type="plane", size=[20, 20, 2.0], material="floor",
-                       contype=collision.GROUND_CONTYPE, conaffinity=collision.GROUND_CONAFFINITY)
+    add_backdrop(root, "floor", size=[20, 20, 2.0], texrepeat=[8, 8])
     root.worldbody.add("light", name="sun", pos=[1.0, -1.0, 4.0], dir=[-0.2, 0.2, -1.0],
                        directional=True, diffuse=[0.6, 0.6, 0.6], castshadow=False)
 

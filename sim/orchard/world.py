@@ -20,6 +20,7 @@ from control.robot import collision
 from control.robot.description import base_description
 from control.robot.mjcf import assemble_robot
 from control.robot.poses import arm_pose
+from sim.backdrop import add_backdrop
 from sim.orchard.config import OrchardConfig
 from sim.orchard.field_map import FieldMap
 from sim.orchard.trees import TreeSize
@@ -100,17 +101,7 @@ def _add_ground(root: mjcf.RootElement, config: OrchardConfig, points: np.ndarra
     root.option.integrator = "implicitfast"
     centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
     half = 0.5 * (points.max(axis=0) - points.min(axis=0)) + config.headland + 10.0
-    root.visual.get_children("global").offwidth = 1280
-    root.visual.get_children("global").offheight = 720
-    root.asset.add("texture", name="sky", type="skybox", builtin="gradient",
-                   rgb1=[0.62, 0.75, 0.9], rgb2=[0.95, 0.95, 0.95], width=256, height=256)
-    soil = root.asset.add("texture", name="soil", type="2d", builtin="checker",
-                          rgb1=[0.42, 0.38, 0.32], rgb2=[0.36, 0.33, 0.28], width=512,
-                          height=512)
-    root.asset.add("material", name="soil", texture=soil, texrepeat=half / 2.0)
-    root.worldbody.add("geom", name="ground", type="plane", pos=[*centre, 0.0],
-                       size=[*half, 2.0], material="soil", contype=collision.GROUND_CONTYPE,
-                       conaffinity=collision.GROUND_CONAFFINITY)
+    add_backdrop(root, "soil", size=[*half, 2.0], texrepeat=half / 2.0, pos=[*centre, 0.0])
     root.worldbody.add("light", name="sun", pos=[*centre, 20.0], dir=[-0.2, 0.2, -1.0],
                        directional=True, diffuse=[0.6, 0.6, 0.6], castshadow=False)
 

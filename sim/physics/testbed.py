@@ -17,10 +17,10 @@ import numpy as np
 from dm_control import mjcf
 
 from control.interfaces import Clock, EndEffector, EndEffectorState, EndEffectorStatus
-from control.robot import collision
 from control.robot.assets import end_effector_xml
 from control.robot.mjcf import load
 from control.sequencer.cutter import wait_for
+from sim.backdrop import add_backdrop
 from sim.config import PhysicsConfig
 from sim.drivers.firmware_link import TwinEndEffector, firmware_end_effector
 from sim.leaves import LeafRegistry
@@ -166,16 +166,7 @@ def build_testbed(ee: str, leaves: list[LeafSpec], branches: list[Branch],
     root.option.timestep = 0.002
     root.option.integrator = "implicitfast"
     root.option.flag.sleep = "enable"
-    root.visual.get_children("global").offwidth = 1280
-    root.visual.get_children("global").offheight = 720
-    root.asset.add("texture", name="sky", type="skybox", builtin="gradient",
-                   rgb1=[0.62, 0.75, 0.9], rgb2=[0.95, 0.95, 0.95], width=256, height=256)
-    floor = root.asset.add("texture", name="floor", type="2d", builtin="checker",
-                           rgb1=[0.42, 0.38, 0.32], rgb2=[0.36, 0.33, 0.28], width=512,
-                           height=512)
-    root.asset.add("material", name="floor", texture=floor, texrepeat=[8, 8])
-    root.worldbody.add("geom", name="ground", type="plane", size=[3, 3, 0.1], material="floor",
-                       contype=collision.GROUND_CONTYPE, conaffinity=collision.GROUND_CONAFFINITY)
+    add_backdrop(root, "floor", size=[3, 3, 0.1], texrepeat=[8, 8])
     root.worldbody.add("light", name="sun", pos=[0.5, -0.5, 2.0], dir=[-0.2, 0.2, -1.0],
                        directional=True)
     _carriage(root, ee)
