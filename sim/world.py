@@ -21,9 +21,9 @@ import numpy as np
 
 StepHook = Callable[["World"], None]
 _SLEEP = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
-_BAD_STATE = tuple(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS,
-                                    mujoco.mjtWarning.mjWARN_BADQVEL,
-                                    mujoco.mjtWarning.mjWARN_BADQACC))
+_BAD_STATE = {int(mujoco.mjtWarning.mjWARN_BADQPOS): "position",  # warning -> what went bad
+              int(mujoco.mjtWarning.mjWARN_BADQVEL): "speed",
+              int(mujoco.mjtWarning.mjWARN_BADQACC): "acceleration"}
 
 
 class SimulationDiverged(RuntimeError):
@@ -133,13 +133,11 @@ class World:
         """Records the divergence MuJoCo just warned of and raises it."""
         counts = self.data.warning.number
         warning = max(_BAD_STATE, key=lambda w: counts[w])
-        quantity = {_BAD_STATE[0]: "position", _BAD_STATE[1]: "speed"}.get(warning,
-                                                                           "acceleration")
         dof = int(self.data.warning[warning].lastinfo)
         joint = ""
         if 0 <= dof < self.model.nv:
             joint = self.model.joint(int(self.model.dof_jntid[dof])).name
-        self.diverged = SimulationDiverged(float(time), joint, quantity)
+        self.diverged = SimulationDiverged(float(time), joint, _BAD_STATE[warning])
         raise self.diverged
 
     def forward(self) -> None:
