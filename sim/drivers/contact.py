@@ -5,7 +5,8 @@ torques beyond the arm's own model. The twin reads that external torque from the
 arm joints' share of the contact forces, J_c^T f_c over every contact (the tool's own parts
 touching each other cancel, the wheels on the ground do not reach the arm). The force at the
 tool is estimated from it as a driver would: the wrench at the opening that explains those
-torques, w = J^-T tau with J the opening's (6, 6) Jacobian (least squares near a singularity);
+torques, w = J^-T tau with J the opening's (6, 6) Jacobian (least squares near a singularity,
+where J's condition number may pass `1 / SINGULAR_RCOND`);
 its force part is the net contact force wherever on the tool the contacts are (for contacts on
 the arm's own links it is the equivalent force at the opening). A motion stops when that force
 passes `DriverConfig.contact_force`, or a joint's external torque passes its torque limit
@@ -24,6 +25,9 @@ from control.interfaces import ARM_CONTACT
 CONTACT_ROWS = (int(mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS),
                 int(mujoco.mjtConstraint.mjCNSTR_CONTACT_PYRAMIDAL),
                 int(mujoco.mjtConstraint.mjCNSTR_CONTACT_ELLIPTIC))
+# (constraint type,) True for the contact rows: a lookup instead of a search each step.
+_IS_CONTACT_ROW = np.isin(np.arange(max(CONTACT_ROWS) + 1), CONTACT_ROWS)
+SINGULAR_RCOND = 1e-6  # singular values below this share of the largest are dropped [-]
 
 
 @dataclass(frozen=True)
@@ -69,24 +73,23 @@ class ContactMonitor:
         self.site = model.site(site).id
         self.force_limit = float(force_limit)
         self.torque_limits = np.asarray(torque_limits, dtype=float)
-        self._jacp = np.zeros((3, model.nv))
-        self._jacr = np.zeros((3, model.nv))
+        self._jac = np.zeros((6, model.nv))  # translation rows, then rotation rows
         self._qfrc = np.zeros(model.nv)
         self._arm_geom = _subtree_geoms(model, int(model.dof_bodyid[self.dofs[0]]))
 
     def read(self, data: mujoco.MjData) -> ContactReading:
         """The external torques and the tool force of the contacts of the last step."""
-        if data.ncon == 0 or not self._arm_geom[data.contact.geom[: data.ncon]].any():
+        ncon = data.ncon
+        if ncon == 0 or not self._arm_geom[data.contact.geom[:ncon]].any():
             return ContactReading(np.zeros(len(self.dofs)), np.zeros(3))
         nefc = data.nefc
-        rows = np.isin(data.efc_type[:nefc], CONTACT_ROWS)
+        rows = _IS_CONTACT_ROW[data.efc_type[:nefc]]
         mujoco.mj_mulJacTVec(self.model, data, self._qfrc, np.where(rows, data.efc_force[:nefc],
                                                                      0.0))
-        torques = self._qfrc[self.dofs].copy()
-        mujoco.mj_jacSite(self.model, data, self._jacp, self._jacr, self.site)
-        J = np.vstack([self._jacp[:, self.dofs], self._jacr[:, self.dofs]])
-        wrench = np.linalg.lstsq(J.T, torques, rcond=1e-6)[0]
-        return ContactReading(torques, wrench[:3])
+        torques = self._qfrc[self.dofs]
+        jac = self._jac
+        mujoco.mj_jacSite(self.model, data, jac[:3], jac[3:], self.site)
+        return ContactReading(torques, tool_wrench(jac[:, self.dofs], torques)[:3])
 
     def fault(self, reading: ContactReading, start: ContactReading | None = None) -> str:
         """Why `reading` is a contact the arm must stop for ('' when it is not).
@@ -109,6 +112,29 @@ class ContactMonitor:
             return (f"{ARM_CONTACT}: {abs(reading.torques[j]):.1f} N m external torque on joint "
                     f"{j + 1} (limit {torque_limits[j]:.1f} N m)")
         return ""
+
+
+def tool_wrench(J: np.ndarray, torques: np.ndarray) -> np.ndarray:
+    """(6,) the wrench w at the site whose joint torques are `torques`: J^T w = tau.
+
+    Args:
+        J: (6, 6) the site's Jacobian over the joints (translation rows, then rotation rows).
+        torques: (6,) [N m].
+
+    Near a singularity (J's condition number possibly above 1 / SINGULAR_RCOND) the least-
+    squares solution with those singular values dropped; elsewhere the exact one. The 1-norm
+    condition number bounds the 2-norm one within a factor of 6 for a (6, 6) matrix, so the
+    exact solve is taken only where the least-squares one drops nothing.
+    """
+    Jt = J.T
+    try:
+        inverse = np.linalg.inv(Jt)
+    except np.linalg.LinAlgError:
+        inverse = None
+    if inverse is not None and (np.abs(Jt).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max()
+                                * len(torques) < 1.0 / SINGULAR_RCOND):
+        return inverse @ torques
+    return np.linalg.lstsq(Jt, torques, rcond=SINGULAR_RCOND)[0]
 
 
 def _subtree_geoms(model: mujoco.MjModel, root: int) -> np.ndarray:
