@@ -103,22 +103,25 @@ class SimArm:
         if self.before_motion is not None:
             self.before_motion(self.qpos_index, trajectory.positions)
         q_ref, qd_ref = self._references(trajectory)
+        ctrl_ref = q_ref + self._feedforward * qd_ref  # (T, 6) every step's command, at once
+        measured = np.empty_like(q_ref)  # (T, 6) the joints after each step [rad]
         monitor = self.contact
         start = None if monitor is None else monitor.read(self.data)
-        worst = 0.0
-        for q_target, qd_target in zip(q_ref, qd_ref, strict=True):
+        data, ctrl, qpos, step = self.data, self.ctrl_index, self.qpos_index, self.world.step
+        for k in range(len(q_ref)):
             if self._stopped:
-                return FollowResult(False, worst, self.joint_positions(), "stopped")
-            self.data.ctrl[self.ctrl_index] = q_target + self._feedforward * qd_target
-            self.world.step()
-            error = np.abs(self.data.qpos[self.qpos_index] - q_target)
-            worst = max(worst, float(error.max()))
-            fault = "" if monitor is None else monitor.fault(monitor.read(self.data), start)
+                return FollowResult(False, _worst(measured[:k], q_ref), self.joint_positions(),
+                                    "stopped")
+            data.ctrl[ctrl] = ctrl_ref[k]
+            step()
+            measured[k] = data.qpos[qpos]
+            fault = "" if monitor is None else monitor.fault(monitor.read(data), start)
             if fault:
                 self.stop()
                 self.world.sleep(CONTACT_HOLD)
-                return FollowResult(False, worst, self.joint_positions(), fault)
-        return FollowResult(True, worst, self.joint_positions())
+                return FollowResult(False, _worst(measured[: k + 1], q_ref),
+                                    self.joint_positions(), fault)
+        return FollowResult(True, _worst(measured, q_ref), self.joint_positions())
 
     def velocity(self, qd: np.ndarray, duration: float) -> FollowResult:
         """Steps the physics for `duration` [s] with targets moving at qd (6,) [rad/s].
@@ -165,3 +168,10 @@ class SimArm:
                               for j in range(trajectory.velocities.shape[1])])
         qd[n_track:] = 0.0
         return q, qd
+
+
+def _worst(measured: np.ndarray, q_ref: np.ndarray) -> float:
+    """The largest tracking error of the first len(`measured`) steps [rad] (0 for none)."""
+    if not len(measured):
+        return 0.0
+    return float(np.abs(measured - q_ref[: len(measured)]).max())
