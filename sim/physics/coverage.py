@@ -15,6 +15,8 @@ import numpy as np
 from sim.leaves import LeafRegistry
 from sim.world import without_sleep
 
+SLACK = 1e-6  # [m] added to the box test, so rounding never drops a leaf the full test keeps
+
 
 def _poses(model: mujoco.MjModel, data: mujoco.MjData, qpos_index: np.ndarray,
            positions: np.ndarray, geoms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -52,9 +54,14 @@ def leaves_along(model: mujoco.MjModel, data: mujoco.MjData, leaves: LeafRegistr
     spheres, radii = _poses(model, data, qpos_index, positions[keep], tool_geoms)
     centres = leaves.poses(data)[0]
     reach = leaf_reach(leaves) + margin
-    gap = np.linalg.norm(centres[:, None, None] - spheres[None], axis=-1) - radii
-    touch = np.any(gap < reach[:, None, None], axis=(1, 2))
-    touch &= leaves.pool.slot_of_leaf < 0
+    # Only leaves near the box around every swept sphere can come within reach of one.
+    low, high = spheres.min(axis=(0, 1)), spheres.max(axis=(0, 1))
+    outside = np.linalg.norm(np.maximum(np.maximum(low - centres, centres - high), 0.0), axis=1)
+    near = np.flatnonzero((outside < reach + radii.max() + SLACK)
+                          & (leaves.pool.slot_of_leaf < 0))
+    gap = np.linalg.norm(centres[near, None, None] - spheres[None], axis=-1) - radii
+    touch = np.zeros(len(centres), dtype=bool)
+    touch[near] = np.any(gap < reach[near, None, None], axis=(1, 2))
     end = spheres[-1].mean(axis=0)
     found = np.flatnonzero(touch)
     return found[np.argsort(np.linalg.norm(centres[found] - end, axis=1))]
