@@ -151,11 +151,12 @@ def linearity(points: np.ndarray, tree: cKDTree, radius: float, min_neighbours: 
     heads = np.concatenate([pairs[:, 0], pairs[:, 1], np.arange(n)])
     tails = np.concatenate([pairs[:, 1], pairs[:, 0], np.arange(n)])
     count = np.bincount(heads, minlength=n).astype(float)
-    neighbours = points[tails]
-    mean = np.stack([np.bincount(heads, neighbours[:, k], n) for k in range(3)], 1) / count[:, None]
-    outer = neighbours[:, :, None] * neighbours[:, None, :]
-    second = np.stack([np.bincount(heads, outer[:, i, j], n) for i in range(3) for j in range(3)],
-                      1).reshape(n, 3, 3) / count[:, None, None]
+    neighbours = points[tails].T  # (3, P) the neighbours' coordinates
+    mean = np.stack([np.bincount(heads, neighbours[k], n) for k in range(3)], 1) / count[:, None]
+    second = np.empty((n, 3, 3))  # symmetric: each of the six products summed once
+    for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)):
+        second[:, i, j] = second[:, j, i] = np.bincount(heads, neighbours[i] * neighbours[j], n)
+    second /= count[:, None, None]
     covariance = second - mean[:, :, None] * mean[:, None, :]
     spreads = np.sqrt(np.clip(np.linalg.eigvalsh(covariance), 0.0, None))
     s1, s2 = spreads[:, 2], spreads[:, 1]
