@@ -35,10 +35,12 @@ class BaseDrift:
         self.distance, self.turn = 0.0, 0.0
 
     def _after(self, world: World) -> None:
-        # Scalar arithmetic: this runs every physics step.
-        q, s, a = world.data.qpos, self._start, self._adr
-        distance = math.sqrt((q[a] - s[0]) ** 2 + (q[a + 1] - s[1]) ** 2 + (q[a + 2] - s[2]) ** 2)
-        dot = abs(q[a + 3] * s[3] + q[a + 4] * s[4] + q[a + 5] * s[5] + q[a + 6] * s[6])
+        # Scalar arithmetic on Python floats, read in one call: this runs every physics step.
+        a = self._adr
+        x, y, z, qw, qx, qy, qz = world.data.qpos[a: a + 7].tolist()
+        s = self._start
+        distance = math.sqrt((x - s[0]) ** 2 + (y - s[1]) ** 2 + (z - s[2]) ** 2)
+        dot = abs(qw * s[3] + qx * s[4] + qy * s[5] + qz * s[6])
         turn = 2.0 * math.acos(min(1.0, dot))
         if distance > self.distance:
             self.distance = distance
