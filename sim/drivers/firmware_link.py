@@ -94,7 +94,10 @@ class FirmwareLink(serial.SerialBase):
 
     def device_read(self) -> bytes:
         """The device's side: bytes that have arrived from the host."""
-        return self._take(self._to_device, len(self._to_device))
+        line = self._to_device
+        if not line or line[0][0] > self.world.data.time:  # nothing there yet (most loops)
+            return b""
+        return self._take(line, len(line))
 
     def device_write(self, data: bytes) -> None:
         """The device's side: puts reply bytes on the line to the host."""
@@ -146,13 +149,16 @@ class FirmwareInTheLoop:
 
     def _loop(self, world: World) -> None:
         now = self.now_ms()
-        self.io.step(world, self.device.outputs())
-        self.device.update(now, self.io.read(world))
-        received = self.link.device_read()
+        device, io, link = self.device, self.io, self.link
+        io.step(world, device.outputs())
+        device.update(now, io.read(world))
+        received = link.device_read()
         if received:
-            self.device.receive(received, now)
-        self.link.device_write(self.device.transmit())
-        self.io.apply(world, self.device.outputs())
+            device.receive(received, now)
+        reply = device.transmit()
+        if reply:
+            link.device_write(reply)
+        io.apply(world, device.outputs())
 
     def _reset(self) -> None:
         self.device.boot(0)
