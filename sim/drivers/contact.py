@@ -15,6 +15,7 @@ passes `DriverConfig.contact_force`, or a joint's external torque passes its tor
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -45,7 +46,7 @@ class ContactReading:
     @property
     def magnitude(self) -> float:
         """The estimated force's magnitude [N]."""
-        return float(np.linalg.norm(self.force))
+        return math.sqrt(float(self.force @ self.force))  # np.linalg.norm's own sum
 
 
 class ContactMonitor:
