@@ -3,8 +3,10 @@
 `leaftwin profile --config PRESET --trials 1` runs the trials of `leaftwin bench` in this
 process with a timer around each component: MuJoCo's physics step, every step hook of the
 world (the firmware model's loop, the cut detector, the contact ledger, the air, ...) by name,
-rendering, the depth noise, deprojection, leaf detection, planning, the ground-truth scoring,
-building the scene and the planner (a Rerun recording is not profiled). Each is CPU time of
+rendering, the depth noise, deprojection, leaf detection, the wood from the cloud, planning,
+the arm's contact monitor, the search for the leaves a motion can touch, the ground-truth
+scoring, building the scene and the planner (a Rerun recording is not profiled). No timed
+component runs inside another, so the shares add up. Each is CPU time of
 this process (`time.process_time`); what no timer covers is "the rest" (the sequencer, the
 drivers, Python around the parts).
 After each trial the same compiled scene is stepped bare (`mj_step` alone, from its reset
@@ -62,6 +64,10 @@ TARGETS = (
     ("deprojection", "control.sequencer.machine", "depth_to_cloud"),
     ("detection", "perception.leaf", "detect_leaves"),
     ("planning", "control.approach.planner:ApproachPlanner", "plan"),
+    ("wood from the cloud", "control.sequencer.perceiving", "wood_obstacles"),
+    ("contact monitor", "sim.drivers.contact:ContactMonitor", "read"),
+    ("contact monitor", "sim.drivers.contact:ContactMonitor", "fault"),
+    ("leaves along a motion", "sim.physics.install", "leaves_along"),
     ("scene build", "sim.drivers.rig", "build_scene"),
     ("planner build", "sim.drivers.rig", "build_planner"),
     ("scoring", "benchmarks.retrieval.scoring:GroundTruthScorer", "on_capture"),

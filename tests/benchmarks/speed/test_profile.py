@@ -23,7 +23,8 @@ def test_a_profiled_trial_accounts_for_its_cpu_time(tmp_path, capsys):
     assert main(["profile", "--config", str(preset), "--trials", "1", "--json", str(path)]) == 0
     report = json.loads(path.read_text())
     parts = report["components"]
-    for name in ("physics step (mj_step)", "rendering", "detection", "planning", "scene build"):
+    for name in ("physics step (mj_step)", "rendering", "detection", "planning", "scene build",
+                 "contact monitor", "leaves along a motion"):
         assert parts[name]["cpu_s"] > 0 and parts[name]["calls"] >= 1, name
     assert any(name.startswith("hook: FirmwareInTheLoop") for name in parts)
     assert abs(sum(p["cpu_s"] for p in parts.values()) - report["cpu_s"]) < 1e-6
