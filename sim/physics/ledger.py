@@ -22,12 +22,36 @@ from sim.leaves import LeafRegistry
 from sim.world import World
 
 
-# Bits of a geom's class in the ledger's lookup table.
+# A geom's class, as bits: the robot's, the wood's, the end-effector's own, a leaf's.
 _ROBOT, _WOOD, _TOOL, _LEAF = 1, 2, 4, 8
+_PAIR_KEY = np.array([16, 1], dtype=np.int32)  # a contact's classes (a, b) -> a * 16 + b
 _PYRAMID = np.arange(4)
 # A pyramid's four forces (f_0, f_1, f_2, f_3) to (normal, tangent 1, tangent 2) before the
 # tangents are scaled by their friction coefficients: (sum, f_0 - f_1, f_2 - f_3).
 _DECODE = np.array([[1.0, 1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 0.0, 1.0], [1.0, 0.0, -1.0]])
+# How a contact is booked, as bit numbers of its flags: robot on wood; felt by the robot (the
+# robot on one side only, wood or a leaf on the other); the robot's geom the second of the
+# two; leaf on leaf; robot on a leaf; the end-effector's own geom on a leaf.
+_BY_WOOD, _BY_FELT, _BY_SECOND, _BY_PAIR, _BY_TOUCH, _BY_TOOL = range(6)
+
+
+def pair_flags() -> np.ndarray:
+    """(256,) the booking flags of a contact of geom classes a, b at a * 16 + b (0: none)."""
+    flags = np.zeros(256, dtype=np.uint8)
+    for a in range(16):
+        for b in range(16):
+            either, both = a | b, a & b
+            robot, leafy = bool(either & _ROBOT), bool(either & _LEAF)
+            felt = robot and not both & _ROBOT and bool(either & (_WOOD | _LEAF))
+            touch = robot and leafy
+            flags[a * 16 + b] = ((robot and bool(either & _WOOD)) << _BY_WOOD
+                                 | felt << _BY_FELT | (felt and bool(b & _ROBOT)) << _BY_SECOND
+                                 | bool(both & _LEAF) << _BY_PAIR | touch << _BY_TOUCH
+                                 | (touch and bool(either & _TOOL)) << _BY_TOOL)
+    return flags
+
+
+_PAIR_FLAGS = pair_flags()
 
 
 class ContactLedger:
@@ -46,13 +70,12 @@ class ContactLedger:
     def __init__(self, world: World, leaves: LeafRegistry, tool_geoms: np.ndarray) -> None:
         self.world, self.leaves = world, leaves
         m = world.model
-        self._robot = (m.geom_contype & collision.ROBOT_CONTYPE) > 0
-        self._wood = m.geom_contype == collision.WOOD_CONTYPE
-        self._tool = np.zeros(m.ngeom, dtype=bool)
-        self._tool[tool_geoms] = True
-        # Each geom's class as bits, so one lookup classifies a step's contacts.
-        self._fixed_code = (_ROBOT * self._robot + _WOOD * self._wood
-                            + _TOOL * self._tool).astype(np.int32)
+        robot = (m.geom_contype & collision.ROBOT_CONTYPE) > 0
+        wood = m.geom_contype == collision.WOOD_CONTYPE
+        tool = np.zeros(m.ngeom, dtype=bool)
+        tool[tool_geoms] = True
+        # Each geom's class as bits, so two lookups classify a step's contacts.
+        self._fixed_code = (_ROBOT * robot + _WOOD * wood + _TOOL * tool).astype(np.int32)
         self._code = self._fixed_code
         self.recording = False
         self._version = -1
@@ -131,44 +154,45 @@ class ContactLedger:
             self._felt(0.0)
             return
         if self._version != self.leaves.version:  # which geoms carry leaves changed
-            self._code = self._fixed_code + _LEAF * (self.leaves.leaf_of_geom >= 0)
+            self._code = self._fixed_code + np.int32(_LEAF) * (self.leaves.leaf_of_geom >= 0)
             self._version = self.leaves.version
         geoms = data.contact.geom[:ncon]
-        code = self._code[geoms]
-        either = code[:, 0] | code[:, 1]
-        index = np.flatnonzero(either & (_WOOD | _LEAF))
+        flags = _PAIR_FLAGS[self._code[geoms] @ _PAIR_KEY]
+        index = np.flatnonzero(flags)
         if not len(index):  # the wheels on the ground, the tool's own parts
             self._felt(0.0)
             return
-        self._book(world, index, geoms[index], code[index], either[index])
+        # (k, 8) each contact's flags as columns of booleans
+        bits = np.unpackbits(flags[index, None], axis=1, bitorder="little").view(bool)
+        self._book(world, index, geoms[index], bits)
 
-    def _book(self, world: World, index: np.ndarray, geoms: np.ndarray, code: np.ndarray,
-              either: np.ndarray) -> None:
-        """Books the contacts `index` that involve wood or a leaf (their geoms and classes)."""
+    def _book(self, world: World, index: np.ndarray, geoms: np.ndarray,
+              bits: np.ndarray) -> None:
+        """Books the contacts `index` that involve wood or a leaf (their geoms and flags)."""
         local = self.local_forces(index)
         impulse = np.abs(local[:, 0]) * world.timestep
-        robot = (either & _ROBOT) > 0
-        on_wood = robot & ((either & _WOOD) > 0)
-        if on_wood.any():
-            self.robot_on_wood += float(impulse[on_wood].sum())
-        felt = robot & ((code[:, 0] & code[:, 1] & _ROBOT) == 0)  # robot on the other geom
-        if felt.any():
-            force = self.contact_forces(index[felt], local[felt])
-            sign = np.where(code[felt, 1] & _ROBOT, 1.0, -1.0)  # the robot's geom is second
-            net = sign @ force  # (3,) on the robot
+        on_wood, felt, _, pair, touch, tool, _, _ = bits.any(axis=0).tolist()
+        if on_wood:
+            self.robot_on_wood += float(impulse[bits[:, _BY_WOOD]].sum())
+        if felt:
+            felt = bits[:, _BY_FELT]
+            sign = np.where(bits[felt, _BY_SECOND], 1.0, -1.0)  # +1: the robot's geom is second
+            frame = world.data.contact.frame[index[felt]].reshape(-1, 3, 3)
+            net = np.einsum("k,ki,kij->j", sign, local[felt], frame)  # (3,) on the robot
             self._felt(math.sqrt(float(net @ net)))
         else:
             self._felt(0.0)
-        leafy = (either & _LEAF) > 0
-        if not leafy.any():
+        if not (pair or touch):
             return
         owner = self.leaves.leaf_of_geom[geoms]
-        pair = ((code[:, 0] & code[:, 1] & _LEAF) > 0) & (owner[:, 0] != owner[:, 1])
-        if pair.any():
-            np.add.at(self.leaf_on_leaf, owner[pair].ravel(), np.repeat(impulse[pair], 2))
-        touch = robot & leafy
-        if touch.any():
-            leaf = owner[touch].max(axis=1)
-            np.add.at(self.robot_on_leaf, leaf, impulse[touch])
-            tool = (either[touch] & _TOOL) > 0
-            np.add.at(self.tool_on_leaf, leaf[tool], impulse[touch][tool])
+        if pair:
+            pair = bits[:, _BY_PAIR] & (owner[:, 0] != owner[:, 1])
+            if pair.any():
+                np.add.at(self.leaf_on_leaf, owner[pair].ravel(), np.repeat(impulse[pair], 2))
+        if touch:
+            touch = bits[:, _BY_TOUCH]
+            leaf, pushed = owner[touch].max(axis=1), impulse[touch]
+            np.add.at(self.robot_on_leaf, leaf, pushed)
+            if tool:
+                tool = bits[touch, _BY_TOOL]
+                np.add.at(self.tool_on_leaf, leaf[tool], pushed[tool])

@@ -78,3 +78,20 @@ def test_the_ledgers_contact_forces_are_mujocos():
     bed.world.add_hook(after=compare)
     bed.attempt(0, start, end)
     assert sum(checked) > 100
+
+
+def test_the_ledgers_booking_of_each_pair_of_geom_classes():
+    """Every pair of classes (robot, wood, tool, leaf bits) is booked as its definition says."""
+    from sim.physics.ledger import pair_flags
+
+    flags = pair_flags()
+    for a in range(16):
+        for b in range(16):
+            robot, wood = [bool(a & 1), bool(b & 1)], [bool(a & 2), bool(b & 2)]
+            tool, leaf = [bool(a & 4), bool(b & 4)], [bool(a & 8), bool(b & 8)]
+            felt = any(robot) and not all(robot) and (any(wood) or any(leaf))
+            touch = any(robot) and any(leaf)
+            expected = [any(robot) and any(wood), felt, felt and robot[1], all(leaf), touch,
+                        touch and any(tool)]
+            assert [bool(flags[a * 16 + b] >> bit & 1) for bit in range(6)] == expected, (a, b)
+    assert flags[1 * 16 + 0] == 0  # the robot on the ground: not booked
