@@ -6,7 +6,7 @@ arm joints' share of the contact forces, J_c^T f_c over every contact (the tool'
 touching each other cancel, the wheels on the ground do not reach the arm). The force at the
 tool is estimated from it as a driver would: the wrench at the opening that explains those
 torques, w = J^-T tau with J the opening's (6, 6) Jacobian (least squares near a singularity,
-where J's condition number may pass `1 / SINGULAR_RCOND`);
+`ToolWrench`);
 its force part is the net contact force wherever on the tool the contacts are (for contacts on
 the arm's own links it is the equivalent force at the opening). A motion stops when that force
 passes `DriverConfig.contact_force`, or a joint's external torque passes its torque limit
@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from scipy.linalg.lapack import dgesv
 
 from control.interfaces import ARM_CONTACT
 
@@ -77,6 +78,7 @@ class ContactMonitor:
         self._jac = np.zeros((6, model.nv))  # translation rows, then rotation rows
         self._qfrc = np.zeros(model.nv)
         self._arm_geom = _subtree_geoms(model, int(model.dof_bodyid[self.dofs[0]]))
+        self._wrench = ToolWrench()
 
     def read(self, data: mujoco.MjData) -> ContactReading:
         """The external torques and the tool force of the contacts of the last step."""
@@ -90,7 +92,7 @@ class ContactMonitor:
         torques = self._qfrc[self.dofs]
         jac = self._jac
         mujoco.mj_jacSite(self.model, data, jac[:3], jac[3:], self.site)
-        return ContactReading(torques, tool_wrench(jac[:, self.dofs], torques)[:3])
+        return ContactReading(torques, self._wrench(jac[:, self.dofs], torques)[:3])
 
     def fault(self, reading: ContactReading, start: ContactReading | None = None) -> str:
         """Why `reading` is a contact the arm must stop for ('' when it is not).
@@ -115,27 +117,47 @@ class ContactMonitor:
         return ""
 
 
-def tool_wrench(J: np.ndarray, torques: np.ndarray) -> np.ndarray:
-    """(6,) the wrench w at the site whose joint torques are `torques`: J^T w = tau.
+class ToolWrench:
+    """The wrench w at a site whose joint torques are tau: J^T w = tau, J the (6, 6) Jacobian.
 
-    Args:
-        J: (6, 6) the site's Jacobian over the joints (translation rows, then rotation rows).
-        torques: (6,) [N m].
-
-    Near a singularity (J's condition number possibly above 1 / SINGULAR_RCOND) the least-
-    squares solution with those singular values dropped; elsewhere the exact one. The 1-norm
-    condition number bounds the 2-norm one within a factor of 6 for a (6, 6) matrix, so the
-    exact solve is taken only where the least-squares one drops nothing.
+    Near a singularity (a singular value of J at most SINGULAR_RCOND of the largest) the least-
+    squares solution with those singular values dropped, elsewhere the exact one, which is the
+    same solution. Which case holds comes from J's singular values at a reference Jacobian,
+    bounded at the next ones by Weyl's inequality (a singular value moves by at most the
+    Frobenius norm of the change), so the singular values are computed again only when the
+    Jacobian has moved far enough from the reference that the bound cannot tell.
     """
-    Jt = J.T
-    try:
-        inverse = np.linalg.inv(Jt)
-    except np.linalg.LinAlgError:
-        inverse = None
-    if inverse is not None and (np.abs(Jt).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max()
-                                * len(torques) < 1.0 / SINGULAR_RCOND):
-        return inverse @ torques
-    return np.linalg.lstsq(Jt, torques, rcond=SINGULAR_RCOND)[0]
+
+    def __init__(self) -> None:
+        self._reference: tuple[np.ndarray, float, float] | None = None  # J, s_min, s_max
+
+    def __call__(self, J: np.ndarray, torques: np.ndarray) -> np.ndarray:
+        """(6,) the wrench [N, N m] of the site with Jacobian J (6, 6) under torques (6,) [N m].
+
+        J: translation rows, then rotation rows.
+        """
+        reference = self._reference
+        if reference is not None:
+            change = J - reference[0]
+            bound = math.sqrt(float(np.vdot(change, change)))
+            if reference[1] - bound > SINGULAR_RCOND * (reference[2] + bound):
+                return _solve(J.T, torques)
+        s = np.linalg.svd(J, compute_uv=False)
+        self._reference = (J.copy(), float(s[-1]), float(s[0]))
+        if s[-1] > SINGULAR_RCOND * s[0]:
+            return _solve(J.T, torques)
+        return np.linalg.lstsq(J.T, torques, rcond=SINGULAR_RCOND)[0]
+
+
+def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x of A x = b for a regular (n, n) A (LAPACK's LU solve, np.linalg.solve's, called directly).
+
+    Called directly it costs a few microseconds less; the monitor solves once a physics step.
+    """
+    _, _, x, info = dgesv(A, b)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"singular matrix (LAPACK dgesv info {info})")
+    return x
 
 
 def _subtree_geoms(model: mujoco.MjModel, root: int) -> np.ndarray:

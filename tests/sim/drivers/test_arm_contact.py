@@ -12,6 +12,7 @@ from control.interfaces import ARM_CONTACT
 from control.robot import collision
 from control.robot.description import arm_description
 from sim.drivers.arm import CONTACT_HOLD, SimArm
+from sim.drivers.contact import SINGULAR_RCOND, ToolWrench
 from sim.world import World
 
 ARM_XML = Path(__file__).resolve().parents[3] / "assets" / "kinova_j2n6s300" / "j2n6s300.xml"
@@ -106,3 +107,17 @@ def test_after_the_fault_the_arm_can_back_out_of_the_contact():
     back = arm.follow(_swing(arm, arm.joint_positions(), q0))
     assert back.completed, back.reason
     assert forces[-1] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_tool_wrench_is_the_least_squares_one_along_a_path_into_a_singularity():
+    rng = np.random.default_rng(3)
+    solve = ToolWrench()
+    J = rng.normal(size=(6, 6))
+    singular = J.copy()
+    singular[5] = singular[4]  # two equal rows: rank 5
+    for s in np.linspace(0.0, 1.0, 200):  # a smooth path from a regular J to a singular one
+        Js = (1 - s) * J + s * singular
+        tau = rng.normal(size=6)
+        expected = np.linalg.lstsq(Js.T, tau, rcond=SINGULAR_RCOND)[0]
+        np.testing.assert_allclose(solve(Js, tau), expected, rtol=1e-6, atol=1e-9)
+    assert solve._reference is not None and solve._reference[1] < 1e-12  # ended singular
