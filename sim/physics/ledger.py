@@ -158,7 +158,7 @@ class ContactLedger:
             self._version = self.leaves.version
         geoms = data.contact.geom[:ncon]
         flags = _PAIR_FLAGS[self._code[geoms] @ _PAIR_KEY]
-        index = np.flatnonzero(flags)
+        index = flags.nonzero()[0]
         if not len(index):  # the wheels on the ground, the tool's own parts
             self._felt(0.0)
             return
