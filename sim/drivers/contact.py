@@ -150,7 +150,7 @@ class ToolWrench:
 
 
 def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """x of A x = b for a regular (n, n) A (LAPACK's LU solve, np.linalg.solve's, called directly).
+    """The solution of A x = b for a regular (n, n) A: LAPACK's LU solve (np.linalg.solve's).
 
     Called directly it costs a few microseconds less; the monitor solves once a physics step.
     """

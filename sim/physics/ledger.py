@@ -4,10 +4,12 @@ Each physics step the normal forces of the contacts that involve a leaf or the w
 multiplied by the step and summed per leaf, so the record says how hard the tool pushed the
 target and its neighbours, how hard neighbours pushed the target, and whether the tool ran
 into a branch. A contact's normal force is the sum of its pyramid's constraint forces (what
-`mj_contactForce` returns, read at once for the contacts of leaves and wood). Beside the impulses the ledger keeps
-the largest contact force on the robot from wood and leaves: the magnitude of the net force
-(normal and friction) of those contacts at one step, what the arm's joint torque sensors feel
-(a twig pinched between two gates pushes both ways and nets out).
+`mj_contactForce` returns, read at once for the contacts of leaves and wood). Beside the
+impulses the ledger keeps the largest contact force on the robot from wood and leaves: the
+magnitude of the net force (normal and friction) of those contacts at one step, what the arm's
+joint torque sensors feel (a twig pinched between two gates pushes both ways and nets out).
+Which contacts count for what is looked up per pair of geom classes (`pair_flags`), so a
+step's bookkeeping is a few array operations whatever the number of contacts.
 """
 
 from __future__ import annotations
@@ -20,7 +22,6 @@ import numpy as np
 from control.robot import collision
 from sim.leaves import LeafRegistry
 from sim.world import World
-
 
 # A geom's class, as bits: the robot's, the wood's, the end-effector's own, a leaf's.
 _ROBOT, _WOOD, _TOOL, _LEAF = 1, 2, 4, 8
