@@ -39,7 +39,15 @@ class SceneConfig:
         bending_wood: the shoots that carry leaves within the dynamic radius bend, as chains
             on beam-theory springs (`sim.tree.wood`); False: all wood is static.
         joint5_real_limit: limit joint_5 to the real arm's 65-295 deg instead of continuous.
-        timestep: physics step [s].
+        timestep: physics step [s]. 4 ms with MuJoCo's implicitfast integrator (the arm's
+            and wheels' servos and the joints' damping implicit in velocity): the explicit
+            springs stay stable by their documented rules, the twigs' armature keeping each
+            within `sim.tree.wood.MAX_STEP_PHASE` per step (it scales with the step squared)
+            and the leaves' 4-6 Hz hinges turning 0.1-0.15 rad per step; the wood's contacts
+            keep MuJoCo's stiffest safe time constant, two steps (`sim.tree.mjcf.wood_contact`).
+            Measured stable: the trial that diverged at 2 ms replays past its failure
+            (`tests/sim/physics/test_divergence.py`), and tests/sim pass. Half the steps of
+            the 2 ms used before.
         camera_resolution: depth image (width, height) [px].
     """
 
@@ -54,7 +62,7 @@ class SceneConfig:
     n_pool: int = 8
     bending_wood: bool = True
     joint5_real_limit: bool = False
-    timestep: float = 0.002
+    timestep: float = 0.004
     camera_resolution: tuple[int, int] = (848, 480)
 
     def __post_init__(self) -> None:

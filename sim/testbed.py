@@ -21,7 +21,7 @@ from control.robot.assets import end_effector_xml
 from control.robot.mjcf import load
 from control.sequencer.cutter import wait_for
 from sim.backdrop import add_backdrop
-from sim.config import PhysicsConfig
+from sim.config import PhysicsConfig, SceneConfig
 from sim.drivers.firmware_link import TwinEndEffector, firmware_end_effector
 from sim.leaves import LeafRegistry
 from sim.physics.attempt import score_attempt
@@ -169,7 +169,8 @@ def build_testbed(ee: str, leaves: list[LeafSpec], branches: list[Branch],
             twin does (False: nothing drives the plant, for tests of the plant itself).
     """
     root = mjcf.RootElement(model="testbed")
-    root.option.timestep = 0.002
+    timestep = SceneConfig().timestep  # the twin's step, so the testbed has its physics
+    root.option.timestep = timestep
     root.option.integrator = "implicitfast"
     root.option.flag.sleep = "enable"
     add_backdrop(root, "floor", size=[3, 3, 0.1], texrepeat=[8, 8])
@@ -178,7 +179,8 @@ def build_testbed(ee: str, leaves: list[LeafSpec], branches: list[Branch],
     _carriage(root, ee)
     tree = TreeSpec(TreeConfig.indoor(), tuple(branches), tuple(leaves), None)
     every = np.ones(len(leaves), dtype=bool)
-    add_tree(root, tree, np.zeros(3), 0.0, every, n_hinged=len(leaves), n_pool=len(leaves))
+    add_tree(root, tree, np.zeros(3), 0.0, every, n_hinged=len(leaves), n_pool=len(leaves),
+             timestep=timestep)
     model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
     world = World(model)
     registry = LeafRegistry(model, tree, np.eye(4))

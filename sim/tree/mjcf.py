@@ -48,9 +48,14 @@ WOOD_GROUP = 1  # the pot both renders and collides
 # Wood is stiff: with MuJoCo's default soft contact (time constant 20 ms) the tool's gates,
 # driven with hundreds of newtons through their linkage, sink a millimetre into a twig, the
 # contact normal flips to the thin razor's face and the gates pass through it. The stiffest
-# safe setting (two time steps), with priority over the other geom's, holds them (measured on
-# a 3 mm twig in the opening).
-WOOD_CONTACT = dict(solref=[0.004, 1.0], solimp=[0.99, 0.999, 0.001, 0.5, 2.0], priority=1)
+# safe setting (a time constant of two time steps, MuJoCo's floor), with priority over the
+# other geom's, holds them (measured on a 3 mm twig in the opening, at 2 and 4 ms steps).
+WOOD_SOLIMP = [0.99, 0.999, 0.001, 0.5, 2.0]
+
+
+def wood_contact(timestep: float) -> dict:
+    """The wood's contact parameters (solref, solimp, priority) for a physics step [s]."""
+    return dict(solref=[2.0 * timestep, 1.0], solimp=WOOD_SOLIMP, priority=1)
 
 
 def pool_park_position(pos_world: np.ndarray, k: int) -> np.ndarray:
@@ -70,7 +75,7 @@ def _add_materials(asset) -> None:
     asset.add("material", name="tree_soil", rgba=(0.22, 0.16, 0.11, 1.0), specular=0.0)
 
 
-def _add_wood(root, body, tree: TreeSpec, bending: set[int]) -> None:
+def _add_wood(root, body, tree: TreeSpec, bending: set[int], contact: dict) -> None:
     """Bark (one visual mesh), static trunk and branch capsules, pot and soil, on `body`.
 
     The segments in `bending` are on their twig bodies instead.
@@ -89,7 +94,7 @@ def _add_wood(root, body, tree: TreeSpec, bending: set[int]) -> None:
         body.add("geom", name=name, type="capsule", fromto=np.concatenate([b.start, b.end]),
                  size=[b.radius], rgba=BARK_RGBA, group=COLLISION_GROUP,
                  contype=collision.WOOD_CONTYPE, conaffinity=collision.WOOD_CONAFFINITY,
-                 **WOOD_CONTACT)
+                 **contact)
     if tree.pot is not None:
         p = tree.pot
         body.add("geom", name="pot", type="cylinder", size=[p.radius, 0.5 * p.height],
@@ -141,8 +146,9 @@ def add_tree(root: mjcf.RootElement, tree: TreeSpec, pos_world, yaw: float,
     bends = np.zeros(len(tree.shoots), dtype=bool) if bending is None else np.asarray(bending)
     if bends.shape != (len(tree.shoots),):
         raise ValueError(f"bending must have shape ({len(tree.shoots)},), got {bends.shape}")
-    on_twigs = add_chains(body, tree, bends, timestep, WOOD_CONTACT)
-    _add_wood(root, body, tree, on_twigs)
+    contact = wood_contact(timestep)
+    on_twigs = add_chains(body, tree, bends, timestep, contact)
+    _add_wood(root, body, tree, on_twigs, contact)
     foliage = body.add("body", name="tree_foliage")
     for leaf in tree.leaves:
         if leaf.branch not in on_twigs:

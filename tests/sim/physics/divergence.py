@@ -29,6 +29,7 @@ from benchmarks.retrieval.trial import TrialSpec
 from leaftwin.config import load_preset
 
 STATE = int(mujoco.mjtState.mjSTATE_INTEGRATION)
+RECORDED_STEP = 0.002  # [s] the physics step of the trial when it was recorded
 EQ_ACTIVE = int(mujoco.mjtState.mjSTATE_EQ_ACTIVE)
 
 
@@ -156,19 +157,23 @@ class Replay:
 def replay(path: Path, hold: float, old_physics: bool = False) -> Replay:
     """Replays a record on a freshly built rig, the bare physics without the parts' hooks.
 
-    The recorded inputs already hold what the parts (firmware, suction, cut) applied.
+    The recorded inputs already hold what the parts (firmware, suction, cut) applied. The rig
+    steps at the twin's timestep, taking the recorded input of each of its steps' start (the
+    record's step is `RECORDED_STEP`), so a longer step replays the same motion.
 
     Args:
         path: the record.
         hold: time to go on after the recorded steps, with the last inputs held [s].
         old_physics: the physics before the fix: no armature on the leaf hinges, the base not
-            parked (False: the twin's now, the base parked where the record has it).
+            parked, the recorded step (False: the twin's now, the base parked where the record
+            has it).
     """
     rec = np.load(path)
     config = trial_config(str(rec["preset"]), int(rec["seed"]))
     # recorded before the wood could bend: static wood
     bending = bool(rec["bending_wood"]) if "bending_wood" in rec.files else False
-    rig = trial_rig(config, int(rec["index"]), bending_wood=bending)
+    step = {"timestep": RECORDED_STEP} if old_physics else {}
+    rig = trial_rig(config, int(rec["index"]), bending_wood=bending, **step)
     scene = rig.truth
     model, data = scene.model, scene.data
     apply_diff(model, rec)
@@ -178,11 +183,16 @@ def replay(path: Path, hold: float, old_physics: bool = False) -> Replay:
         scene.parking.release(data)
     else:
         scene.parking.engage(data)
-    n = len(rec["ctrl"]) + int(round(hold / model.opt.timestep))
+    stride = int(round(model.opt.timestep / RECORDED_STEP))
+    if stride < 1 or abs(stride * RECORDED_STEP - model.opt.timestep) > 1e-9:
+        raise ValueError(f"the twin's step {model.opt.timestep} s is no multiple of the "
+                         f"record's {RECORDED_STEP} s")
+    recorded = len(rec["ctrl"])
+    n = -(-recorded // stride) + int(round(hold / model.opt.timestep))
     hinges = scene.leaves.hinged.dofs()
     fastest = 0.0
     for k in range(n):
-        j = min(k, len(rec["ctrl"]) - 1)
+        j = min(k * stride, recorded - 1)
         data.ctrl[:] = rec["ctrl"][j]
         data.xfrc_applied[:] = 0.0
         data.xfrc_applied[rec["xfrc_bodies"]] = rec["xfrc"][j]
