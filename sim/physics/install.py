@@ -9,8 +9,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import mujoco
 import numpy as np
 
+from control.robot import collision
 from sim.config import PhysicsConfig
 from sim.leaves import LeafRegistry
 from sim.physics.airflow import Air
@@ -36,6 +38,8 @@ class CapturePhysics:
         suction: the pneumatic tool's suction (None for the electrical tool).
         wind: the gusts (None when calm). attempt: the current attempt's bookkeeping.
         last_motion: leaves touchable along the last arm motion and those hinged for it.
+        path_geoms: the robot's collision geoms that sweep through the canopy when the arm
+            moves: the arm's links, the tool and its camera (`moving_geoms`).
     """
 
     world: World
@@ -50,15 +54,19 @@ class CapturePhysics:
     wind: GustField | None = None
     attempt: AttemptWatch = field(init=False)
     last_motion: dict[str, int] = field(default_factory=lambda: {"touchable": 0, "hinged": 0})
+    path_geoms: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         self.attempt = AttemptWatch(self)
+        self.path_geoms = moving_geoms(self.world.model, self.tool)
 
     def hinge_along(self, qpos_index: np.ndarray, positions: np.ndarray) -> np.ndarray:
         """Hinges the leaves the tool can touch along an arm motion, before it moves.
 
         Leaves hinged already keep their motion; the others are re-assigned, so every leaf the
-        tool or camera can reach on the way is dynamic (`sim.physics.coverage.leaves_along`).
+        arm, tool or camera can reach on the way is dynamic and collides
+        (`sim.physics.coverage.leaves_along` on `path_geoms`), those nearest the motion's end
+        first when there are more than slots.
 
         Args:
             qpos_index: (6,) the arm joints' qpos addresses.
@@ -68,7 +76,7 @@ class CapturePhysics:
             The leaves hinged now.
         """
         touch = leaves_along(self.world.model, self.world.data, self.leaves, qpos_index,
-                             positions, self.tool.tool_geoms)
+                             positions, self.path_geoms)
         hinged = self.leaves.assign(self.world.data, touch)
         self.last_motion = {"touchable": len(touch), "hinged": len(hinged)}
         return hinged
@@ -79,6 +87,13 @@ class CapturePhysics:
         if p.kind == "electrical":
             return bool(self.world.data.ctrl[self.tool.actuator] > p.servo_open + 1e-6)
         return p.valve()
+
+
+def moving_geoms(model: mujoco.MjModel, tool: ToolGeometry) -> np.ndarray:
+    """The collision geoms on the arm's links (`arm/...` bodies) and the tool's, sorted."""
+    arm = [g for g in range(model.ngeom) if model.geom_contype[g] & collision.ROBOT
+           and model.body(model.geom_bodyid[g]).name.startswith("arm/")]
+    return np.union1d(np.asarray(arm, dtype=int), tool.tool_geoms)
 
 
 def install_physics(world: World, leaves: LeafRegistry, ee: str, setting: str,
