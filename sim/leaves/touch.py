@@ -11,6 +11,10 @@ it); its conaffinity holds `GROUND` and the colours of the leaves it may touch. 
 share a colour unless that would let an overlapping pair touch; a greedy colouring finds the
 colours. Severed leaves keep their masks and add the `POOL` bit to both, so they also touch
 each other (the leaves retained in a cavity stack up).
+
+Hinged leaves touch the wood the same way: each collision geom of a hinged leaf that does not
+overlap wood at rest gets `WOOD` in its conaffinity (`wood_overlaps`), so a pushed blade meets
+the twigs and branches around it; the petiole, which grows out of its shoot, never does.
 """
 
 from __future__ import annotations
@@ -138,6 +142,39 @@ def overlaps(model: mujoco.MjModel, scratch: mujoco.MjData, qpos: np.ndarray,
     return [(int(a), int(b)) for a, b in both if a != b]
 
 
+def wood_overlaps(model: mujoco.MjModel, scratch: mujoco.MjData, qpos: np.ndarray,
+                  geoms: np.ndarray) -> set[int]:
+    """The geoms among `geoms` that overlap wood (`collision.WOOD` geoms) in the pose `qpos`.
+
+    One collision pass on `scratch` in which only `geoms` and the wood can collide, with each
+    other; the masks are put back.
+    """
+    wood = np.flatnonzero(model.geom_contype == collision.WOOD_CONTYPE)
+    if not len(geoms) or not len(wood):
+        return set()
+    every = np.concatenate([geoms, wood])
+    saved = model.geom_contype[every].copy(), model.geom_conaffinity[every].copy()
+    bodies = np.unique(model.geom_bodyid[every])
+    saved_bodies = model.body_contype[bodies].copy(), model.body_conaffinity[bodies].copy()
+    others = np.setdiff1d(np.flatnonzero(model.geom_contype | model.geom_conaffinity), every)
+    saved_others = model.geom_contype[others].copy(), model.geom_conaffinity[others].copy()
+    try:
+        model.geom_contype[others] = model.geom_conaffinity[others] = 0
+        model.geom_contype[geoms], model.geom_conaffinity[geoms] = POOL, 0
+        model.geom_contype[wood], model.geom_conaffinity[wood] = 0, POOL
+        model.body_contype[bodies] = model.body_conaffinity[bodies] = POOL
+        scratch.qpos[:] = qpos
+        with without_sleep(model):
+            mujoco.mj_kinematics(model, scratch)
+            mujoco.mj_collision(model, scratch)
+        found = scratch.contact.geom[: scratch.ncon].ravel()
+    finally:
+        model.geom_contype[others], model.geom_conaffinity[others] = saved_others
+        model.geom_contype[every], model.geom_conaffinity[every] = saved
+        model.body_contype[bodies], model.body_conaffinity[bodies] = saved_bodies
+    return set(np.intersect1d(found, geoms).tolist())
+
+
 def set_masks(model: mujoco.MjModel, slot, geoms: np.ndarray, contype: int,
               conaffinity: int) -> None:
     """Gives a slot's colliding geoms and both its bodies the masks."""
@@ -163,5 +200,13 @@ def apply(registry, data: mujoco.MjData) -> None:
     reg.contype[:], reg.conaffinity[:] = collision.LEAF_CONTYPE, collision.LEAF_CONAFFINITY
     reg.contype[leaves], reg.conaffinity[leaves] = contype, conaffinity
     reg.untouched = [(int(leaves[a]), int(leaves[b])) for a, b in untouched]
+    at_rest_in_wood = wood_overlaps(model, reg._scratch, data.qpos,
+                                    np.concatenate(geoms) if geoms else np.zeros(0, dtype=int))
     for slot, g, i in zip(ids, geoms, leaves, strict=True):
         set_masks(model, slot, g, reg.contype[i], reg.conaffinity[i])
+        free = np.array([x for x in g if x != slot.petiole_collision
+                         and x not in at_rest_in_wood], dtype=int)
+        if len(free):
+            model.geom_conaffinity[free] |= collision.WOOD
+            for body in (slot.body, slot.tip_body):
+                model.body_conaffinity[body] |= collision.WOOD
