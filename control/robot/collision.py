@@ -2,8 +2,10 @@
 
 MuJoCo makes a contact between two geoms when (contype1 & conaffinity2) or
 (contype2 & conaffinity1) is non-zero. The masks below give: the robot collides with itself,
-leaves, wood and ground; leaves never touch each other or wood (that is what keeps 300 leaves
-cheap to simulate) but severed leaves fall on the ground; wood and ground touch only the robot.
+leaves, wood and ground; leaves touch the ground; wood and ground touch only the robot. Static
+leaves have no collision geoms at all (a leaf the robot can touch on a motion is hinged for it);
+the hinged leaves add bits at run time so that they also touch each other and the wood where they
+do not overlap at rest (`sim.leaves.touch`), and static wood never tests against static leaves.
 """
 
 ROBOT = 1

@@ -4,8 +4,8 @@ Every leaf is drawn on `tree_foliage`, a static child of the `tree` body, whose 
 collide (or, on a bending shoot, on its twig's foliage body). The leaves the tool can touch are
 carried at run time by hinged slots, dressed as the leaves around the current target
 (`sim.leaves.LeafRegistry.assign`); severed leaves continue as free slots. Leaf collision
-geoms touch only the robot and the ground (see `control.robot.collision`), never each other or
-the wood.
+geoms touch the robot and the ground (see `control.robot.collision`), and each other and the
+wood where they do not overlap at rest (`sim.leaves.touch`).
 
 Measured costs that shaped this (MuJoCo 4.0.1, one core, per 2 ms step): every geom in a body
 that has any collidable geom costs ~35 ns in collision detection even when it cannot collide,
