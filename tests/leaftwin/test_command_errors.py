@@ -46,6 +46,34 @@ def test_an_unknown_preset_key_is_named(tmp_path, capsys):
     assert "unknown key(s) ['sed']" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("body, message", [
+    ('[planner]\napproach_speed = "fast"\n',
+     '[planner] approach_speed: expected a number, got "fast" (text)'),
+    ("[bench]\ntrials = 2.5\n", "[bench] trials: expected a whole number, got 2.5 (a number)"),
+    ("[bench]\nseed = true\n", "[bench] seed: expected a whole number, got true (true or false)"),
+    ("[scene]\nee = 3\n", "[scene] ee: expected text, got 3 (a whole number)"),
+    ("[bench]\ndistance = 0.3\n", "[bench] distance: expected a list of 2 numbers, got 0.3"),
+    ('[bench]\ndistance = ["near", 0.3]\n',
+     '[bench] distance: expected a list of 2 numbers, got ["near", 0.3] (a list of 2)'),
+    ("[scene]\ncamera_resolution = [424.5, 240]\n",
+     "[scene] camera_resolution: expected a list of 2 whole numbers"),
+    ("[bench]\nsequencer = 3\n", "[bench] sequencer: expected a table, got 3 (a whole number)"),
+    ('[bench.sequencer]\ncaptures = "two"\n',
+     '[bench.sequencer] captures: expected a whole number, got "two" (text)'),
+    ("[physics]\nsupply_pressure = \"high\"\n",
+     '[physics] supply_pressure: expected a number or nothing (leave the key out), got "high"'),
+    ("[physics]\nwind = 2\n", "[physics] wind: expected a table or nothing (leave the key out)"),
+])
+def test_a_config_type_error_says_in_words_what_was_expected_and_given(tmp_path, capsys,
+                                                                         body, message):
+    bad = tmp_path / "typed.toml"
+    bad.write_text(body)
+    assert main(["bench", "--config", str(bad), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("leaftwin bench: error: typed.toml ") and message in err, err
+    assert err.count("\n") == 1 and "Traceback" not in err and "NoneType" not in err
+
+
 def test_a_negative_seed_names_the_argument(capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["bench", "--seed", "-1"])

@@ -29,7 +29,8 @@ def test_every_preset_section_is_read_into_its_component(tmp_path):
 @pytest.mark.parametrize("body, message", [
     ('[lights]\non = true\n', r"unknown section\(s\) \['lights'\]"),
     ('[scene]\nee = "laser"\n', r"\[scene\]: unknown end-effector 'laser'"),
-    ('[planner]\napproach_speed = "fast"\n', r"\[planner\] approach_speed: expected float"),
+    ('[planner]\napproach_speed = "fast"\n',
+     r'\[planner\] approach_speed: expected a number, got "fast" \(text\)'),
     ('[bench]\nseed = -1\n', r"\[bench\]: \[bench\] seed must be >= 0"),
     ('[scene\n', "not valid TOML"),
 ])
