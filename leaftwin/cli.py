@@ -3,7 +3,9 @@
 The command modules import nothing heavy at module level (no MuJoCo, Open3D or PyTorch), so
 `leaftwin --help` and every `leaftwin infant` command work where the twin cannot run. A user
 mistake (a bad argument, config, input file or output path, a missing device or library) is
-reported as one line naming what is wrong, with exit code 2, never as a traceback.
+reported as one line naming what is wrong, with exit code 2, never as a traceback; an
+argument mistake too (`leaftwin bench: error: argument --trials: expected an integer, got
+'x' (see leaftwin bench --help)`), without argparse's usage block before it.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import argparse
 import importlib
 import pkgutil
 import sys
+import typing
 from collections.abc import Sequence
 
 import leaftwin
@@ -19,9 +22,21 @@ import leaftwin.commands
 from leaftwin.errors import RigError
 
 
+class Parser(argparse.ArgumentParser):
+    """A parser whose usage mistakes are one line on stderr and exit code 2.
+
+    Its subcommands' parsers are of the same class (argparse makes them with the parent's).
+    """
+
+    def error(self, message: str) -> typing.NoReturn:
+        """Prints `PROG: error: MESSAGE (see PROG --help)` as one line and exits with 2."""
+        message = " ".join(message.split())  # one line, whatever the message held
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Returns the top-level parser with every discovered subcommand registered."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="leaftwin", description="Digital twin of a robotic avocado-leaf sampler.")
     parser.add_argument("--version", action="version", version=leaftwin.__version__)
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -70,7 +85,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     from sim.system_libs import MissingSystemLibrary, explain_load_error
 
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # named by the command they were given to, not by `leaftwin`
+        _chosen(parser, args).error(f"unrecognized arguments: {' '.join(extra)}")
     if not hasattr(args, "func"):
         parser.print_help()
         return 2
@@ -87,6 +104,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"leaftwin {args.command}: interrupted", file=sys.stderr)
         return 130
+
+
+def _chosen(parser: argparse.ArgumentParser,
+            args: argparse.Namespace) -> argparse.ArgumentParser:
+    """The parser of the (sub)command `args` chose, nested commands followed down."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            name = getattr(args, action.dest, None)
+            if name in action.choices:
+                return _chosen(action.choices[name], args)
+    return parser
 
 
 def _fail(command: str, message: str) -> int:

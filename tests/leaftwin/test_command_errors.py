@@ -1,5 +1,6 @@
 """A user mistake is one line naming what is wrong, exit 2, before any work, nothing written."""
 
+import argparse
 import os
 import subprocess
 import sys
@@ -7,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from leaftwin.cli import main
+from leaftwin.cli import build_parser, main
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -79,6 +80,32 @@ def test_a_negative_seed_names_the_argument(capsys):
         main(["bench", "--seed", "-1"])
     assert exit_info.value.code == 2
     assert "argument --seed: must be >= 0" in capsys.readouterr().err
+
+
+def test_an_argument_mistake_is_one_line(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["bench", "--trials", "x"])
+    assert exit_info.value.code == 2
+    assert capsys.readouterr().err == ("leaftwin bench: error: argument --trials: expected an "
+                                       "integer, got 'x' (see leaftwin bench --help)\n")
+
+
+def _commands(parser, prefix=()):
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield (*prefix, name), sub
+                yield from _commands(sub, (*prefix, name))
+
+
+@pytest.mark.parametrize("name", [" ".join(n) for n, _ in _commands(build_parser())])
+def test_every_command_reports_a_usage_mistake_in_one_line(name, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main([*name.split(), "--no-such-option"])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"leaftwin {name}: error: ") and err.count("\n") == 1, err
+    assert err.endswith(f"(see leaftwin {name} --help)\n") and "usage:" not in err
 
 
 @pytest.mark.parametrize("argv, message", [

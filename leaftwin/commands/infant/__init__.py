@@ -17,7 +17,7 @@ from leaftwin.commands.infant import bench, data, lofo, models
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Adds `infant` with its synth, import, train, evaluate, sweep, bench and lofo commands."""
     parser = subparsers.add_parser("infant", help="infant reaching-action recognition")
-    sub = parser.add_subparsers(dest="infant_command", required=True)
+    sub = parser.add_subparsers(dest="infant_command", metavar="COMMAND", required=True)
     data.register(sub)
     models.register(sub)
     bench.register(sub)
