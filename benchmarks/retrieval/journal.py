@@ -18,7 +18,6 @@ import numpy as np
 
 from benchmarks.longrun.journal import Journal, JournalError, decode, encode
 from benchmarks.retrieval.config import RetrievalConfig
-from benchmarks.retrieval.progress import announce
 from benchmarks.retrieval.trial import TrialSpec, spec_record
 from perception.files import atomic_path, json_plain
 
@@ -83,8 +82,8 @@ class TrialJournal:
         """The trials still to run, in order."""
         return [i for i in range(self.config.bench.trials) if i not in self.records]
 
-    def finished(self, record: dict[str, Any]) -> None:
-        """Keeps a trial's record (its picture, if any, first, then its line)."""
+    def finished(self, record: dict[str, Any]) -> dict[str, Any]:
+        """Keeps a trial's record (its picture, if any, first, then its line); returns it kept."""
         record = dict(record)
         picture = record.pop("picture", None)
         if picture is not None and self.folder is not None:
@@ -94,13 +93,14 @@ class TrialJournal:
         self.records[record["trial"]] = entry["record"]
         if picture is not None:
             self.picture = picture
-        announce(entry["record"], len(self.records), self.config.bench.trials)
+        return entry["record"]
 
-    def lost(self, index: int, detail: str, signal: str | None) -> None:
-        """Keeps a trial whose worker processes died, as `worker_lost`."""
+    def lost(self, index: int, detail: str, signal: str | None) -> dict[str, Any]:
+        """Keeps a trial whose worker processes died, as `worker_lost`; returns its record."""
         entry = self._write({"trial": index, "status": "worker_lost", "signal": signal,
                              "record": lost_record(self.config, index, detail)})
         self.records[index] = entry["record"]
+        return entry["record"]
 
     def interrupted(self, indices: list[int], signal: str) -> None:
         """Notes the trials a signal stopped (run again on resume)."""

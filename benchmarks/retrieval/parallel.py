@@ -6,8 +6,13 @@ to the run's journal (`benchmarks.retrieval.journal`) as it ends, and only the t
 from it are run. SIGINT or SIGTERM stops the run (`benchmarks.longrun.stop`): the trials
 running then are noted as interrupted and `Interrupted` is raised. A worker process that dies
 has its trial retried once in a fresh one, then recorded as `worker_lost`; Ray retries its
-tasks once the same way (`max_retries`). The progress bar (tqdm on stderr, off without a
-terminal) shows trials done, leaves and the current stage.
+tasks once the same way (`max_retries`).
+
+Trials run elsewhere are handed out one at a time, the longest first by their estimates
+(`benchmarks.retrieval.estimate`), so no worker is left with a long trial while the others
+are idle; in this process they run in trial order (one worker's time is the same in any
+order). The progress (`benchmarks.retrieval.progress`: a bar on a terminal, else a line per
+finished trial on stderr) shows the trials done, the time left and the current stage.
 """
 
 from __future__ import annotations
@@ -16,12 +21,12 @@ import queue as queue_module
 from collections.abc import Callable, Iterable
 from typing import Any
 
-from tqdm import tqdm
-
 from benchmarks.longrun.pool import Lost, run_pool
 from benchmarks.longrun.stop import caught, check, critical, reclaim, stop_signals
 from benchmarks.retrieval.config import RetrievalConfig
+from benchmarks.retrieval.estimate import estimates, longest_first
 from benchmarks.retrieval.journal import TrialJournal
+from benchmarks.retrieval.progress import Forecast, Progress, parallel
 from benchmarks.retrieval.trial import run_trial
 from control.sequencer import Observer
 
@@ -48,16 +53,18 @@ def run_trials(config: RetrievalConfig, observers: Iterable[Observer] = (),
         raise ValueError("a viewer records in this process: run without --workers/--ray")
     journal = journal if journal is not None else TrialJournal(config)
     todo, running = journal.missing(), set[int]()
-    with stop_signals(), tqdm(total=config.bench.trials, initial=config.bench.trials - len(todo),
-                              desc="trials", unit="trial", disable=None) as bar:
+    costs = estimates(config, todo)
+    order = longest_first(costs) if remote else todo
+    forecast = Forecast(costs, parallel(config.bench.workers, config.ray) if remote else 1)
+    with stop_signals(), Progress(config.bench.trials, forecast) as bar:
         try:
             if todo and config.ray:
-                _ray(config, todo, journal, bar, running)
+                _ray(config, order, journal, bar, running)
             elif todo and config.bench.workers > 1:
-                run_pool(_worker_trial, (run_trial, config), todo, config.bench.workers,
+                run_pool(_worker_trial, (run_trial, config), order, config.bench.workers,
                          _PoolSink(journal, bar), running, RETRIES)
             else:
-                _serial(config, todo, journal, bar, running, observers)
+                _serial(config, order, journal, bar, running, observers)
         except BaseException:
             stop = caught()  # the signal's exception, or what a library made of it
             if stop is None:
@@ -67,41 +74,39 @@ def run_trials(config: RetrievalConfig, observers: Iterable[Observer] = (),
     return journal.trials()
 
 
-def _serial(config: RetrievalConfig, todo: list[int], journal: TrialJournal, bar: tqdm,
+def _serial(config: RetrievalConfig, todo: list[int], journal: TrialJournal, bar: Progress,
             running: set[int], observers: list[Observer]) -> None:
     for index in todo:
         running.add(index)
         record = run_trial(config, index, _bar_sink(bar), observers)
         check()  # a trial that met the signal's exception (as its own error) is not kept
         with critical():  # kept and no longer running, both or neither
-            journal.finished(record)
+            kept = journal.finished(record)
             running.discard(index)
-        bar.update()
+        bar.done(kept)
 
 
-def _bar_sink(bar: tqdm) -> Callable[[dict[str, Any]], None]:
+def _bar_sink(bar: Progress) -> Callable[[dict[str, Any]], None]:
     def show(message: dict[str, Any]) -> None:
         check()  # at every transition: a signal whose exception a library swallowed
-        bar.set_postfix(message)  # redraws (tqdm rate-limits nothing here: ~100 per trial)
+        bar.show(message)  # redraws (tqdm rate-limits nothing here: ~100 per trial)
     return show
 
 
 class _PoolSink:
-    """The worker pool's news into the journal and the bar."""
+    """The worker pool's news into the journal and the progress."""
 
-    def __init__(self, journal: TrialJournal, bar: tqdm) -> None:
+    def __init__(self, journal: TrialJournal, bar: Progress) -> None:
         self.journal, self.bar = journal, bar
 
     def progress(self, message: dict[str, Any]) -> None:
-        self.bar.set_postfix(message)
+        self.bar.show(message)
 
     def done(self, index: int, record: dict[str, Any]) -> None:
-        self.journal.finished(record)
-        self.bar.update()
+        self.bar.done(self.journal.finished(record))
 
     def lost(self, lost: Lost) -> None:
-        self.journal.lost(lost.index, lost.detail, lost.signal)
-        self.bar.update()
+        self.bar.done(self.journal.lost(lost.index, lost.detail, lost.signal))
 
 
 def _worker_trial(payload: tuple[Callable, RetrievalConfig], index: int,
@@ -122,7 +127,7 @@ def _ray_trial(payload: tuple[Callable, RetrievalConfig], index: int, messages: 
     return _worker_trial(payload, index, messages.put_nowait)
 
 
-def _drain(messages: Any, bar: tqdm, started: set[int], pending: set[int]) -> None:
+def _drain(messages: Any, bar: Progress, started: set[int], pending: set[int]) -> None:
     """Shows Ray's progress messages; a trial that posts one has started."""
     while True:
         try:
@@ -133,13 +138,12 @@ def _drain(messages: Any, bar: tqdm, started: set[int], pending: set[int]) -> No
             if type(error).__name__ == "Empty":
                 break
             raise
-        bar.set_postfix(message, refresh=False)
+        bar.show(message)
         if message.get("trial") in pending:
             started.add(message["trial"])
-    bar.refresh()
 
 
-def _ray(config: RetrievalConfig, todo: list[int], journal: TrialJournal, bar: tqdm,
+def _ray(config: RetrievalConfig, todo: list[int], journal: TrialJournal, bar: Progress,
          running: set[int]) -> None:
     try:
         import ray
@@ -165,7 +169,7 @@ def _ray(config: RetrievalConfig, todo: list[int], journal: TrialJournal, bar: t
 
 
 def _ray_collect(ray: Any, refs: dict[Any, int], messages: Any, journal: TrialJournal,
-                 bar: tqdm, running: set[int]) -> None:
+                 bar: Progress, running: set[int]) -> None:
     """Journals each Ray task's record as it finishes; a task whose workers died is lost."""
     while refs:
         check()  # a signal whose exception was swallowed (raised in a weakref callback)
@@ -180,14 +184,14 @@ def _ray_collect(ray: Any, refs: dict[Any, int], messages: Any, journal: TrialJo
             except ray.exceptions.RayError as error:  # its worker died, RETRIES + 1 times
                 first = "".join(str(error).strip().splitlines()[:1])
                 with critical():
-                    journal.lost(index, f"Ray worker lost, {RETRIES + 1} time(s): "
-                                        f"{type(error).__name__}: {first}", None)
+                    kept = journal.lost(index, f"Ray worker lost, {RETRIES + 1} time(s): "
+                                               f"{type(error).__name__}: {first}", None)
                     running.discard(index)
             else:
                 with critical():
-                    journal.finished(record)
+                    kept = journal.finished(record)
                     running.discard(index)
-            bar.update()
+            bar.done(kept)
 
 
 def _ray_init(ray: Any, address: str) -> bool:

@@ -99,11 +99,12 @@ def run(args: argparse.Namespace) -> int:
 
 def _plan(config, journal, preset: str) -> str:
     """What the run will do, said before it starts (trials, where, method, the time)."""
+    from benchmarks.retrieval.estimate import estimates
     from benchmarks.retrieval.progress import plan_line
 
     bench = config.bench
-    return plan_line(bench.trials, len(journal.missing()), bench.workers, config.ray,
-                     config.scene.setting, preset, bench.sequencer.approach)
+    return plan_line(bench.trials, estimates(config, journal.missing()), bench.workers,
+                     config.ray, preset, bench.sequencer.approach)
 
 
 def _bench(config, journal, results_file, out: Path, rrd: Path | None, spawn: bool) -> None:

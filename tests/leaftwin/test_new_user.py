@@ -33,11 +33,13 @@ def test_every_command_says_what_it_does_and_shows_its_defaults():
 
 
 def test_a_long_run_says_what_it_will_do():
-    line = plan_line(42, 42, 2, "", "indoor", "indoor_pneumatic", "second_look")
+    costs = {i: 60.0 for i in range(42)}  # a minute of CPU each
+    line = plan_line(42, costs, 2, "", "indoor_pneumatic", "second_look")
     assert "42 trials of indoor_pneumatic" in line and "2 worker processes" in line
-    assert "second_look" in line and "min" in line
-    resumed = plan_line(42, 40, 1, "", "indoor", "indoor_pneumatic", "paper")
+    assert "second_look" in line and "about 21 min" in line  # 42 minutes on 2 workers
+    resumed = plan_line(42, {i: 60.0 for i in range(40)}, 1, "", "indoor_pneumatic", "paper")
     assert "40 trials" in resumed and "2 already finished" in resumed
+    assert "about 40 min" in resumed
 
 
 class _Pipe(io.StringIO):
@@ -55,10 +57,10 @@ def test_without_a_terminal_each_finished_trial_is_one_line():
               "attempts": [{"viable": True, "captured": True}, {"viable": True, "captured": False},
                            {"viable": False, "captured": False}]}
     pipe, terminal = _Pipe(), _Terminal()
-    announce(record, 4, 42, pipe)
-    announce(record, 4, 42, terminal)
+    announce(record, 4, 42, "about 12 min left", pipe)
+    announce(record, 4, 42, "about 12 min left", terminal)
     assert pipe.getvalue() == ("trial 3 done: 3 detections, 2 viable, 1 captured, 12.5 s "
-                               "simulated (4 of 42 trials)\n")
+                               "simulated (4 of 42 trials, about 12 min left)\n")
     assert terminal.getvalue() == ""  # the progress bar shows it there
 
 

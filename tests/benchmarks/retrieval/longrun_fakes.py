@@ -89,3 +89,8 @@ def fake_trial(config, index: int, progress=None, observers=()) -> dict:
     if config.picture and index == 0:
         record["picture"] = picture()
     return record
+
+
+def square(payload, index: int, post) -> int:
+    """A pool unit whose result is its index squared (`benchmarks.longrun.pool.run_pool`)."""
+    return index * index
