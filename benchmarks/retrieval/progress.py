@@ -97,23 +97,27 @@ class Progress:
         self.trials, self.forecast = trials, forecast
         self.stream = stream or sys.stderr
         self.finished = trials - len(forecast.costs)
-        self.stage = ""
+        self.stage, self.stage_trial = "", None
         self.bar = tqdm(total=trials, initial=self.finished, desc="trials", unit="trial",
                         file=self.stream, disable=not _is_terminal(self.stream),
-                        bar_format="{desc}: {n_fmt}/{total_fmt} |{bar}| {elapsed} elapsed, "
-                                   "{postfix}")
+                        bar_format="{desc}: {n_fmt}/{total_fmt} |{bar}| {elapsed} elapsed"
+                                   "{postfix}")  # tqdm puts ', ' before the postfix
         self._show()
 
     def show(self, message: dict[str, Any]) -> None:
         """A running trial's stage ('trial 3: approach, leaves 2/5')."""
-        words = ", ".join(f"{k} {v}" for k, v in message.items() if k != "trial")
-        self.stage = f"trial {message.get('trial', '?')}: {words}"
+        words = [str(message["stage"])] if "stage" in message else []
+        words += [f"{k} {v}" for k, v in message.items() if k not in ("trial", "stage")]
+        self.stage_trial = message.get("trial")
+        self.stage = f"trial {self.stage_trial}: {', '.join(words)}"
         self._show()
 
     def done(self, record: dict[str, Any]) -> None:
         """A trial ended (its record as journaled): counted, announced, the time left anew."""
         self.finished += 1
         self.forecast.finished(record["trial"], float(record.get("wall_time_s", 0.0)))
+        if record["trial"] == self.stage_trial:  # its last stage is over
+            self.stage, self.stage_trial = "", None
         announce(record, self.finished, self.trials, self.forecast.left(), self.stream)
         self.bar.update()
         self._show()

@@ -133,11 +133,13 @@ def test_the_progress_bar_shows_the_trials_done_and_the_time_left():
 
     screen = Terminal()
     with Progress(2, Forecast({0: 120.0, 1: 120.0}, at_once=2), screen) as progress:
-        progress.show({"trial": 1, "stage": "approach"})
+        progress.show({"trial": 1, "stage": "approach", "leaves": "1/3"})
         progress.done({"trial": 0, "state": "done", "wall_time_s": 120.0, "attempts": []})
-    text = screen.getvalue()
-    assert "trials: 0/2" in text and "about 2 min left" in text
-    assert "trials: 1/2" in text and "trial 1: stage approach" in text
+    frames = screen.getvalue().split("\r")
+    assert any(f.startswith("trials: 0/2 |") and f.endswith("elapsed, about 2 min left; "
+                                                          "trial 1: approach, leaves 1/3")
+               for f in frames), frames
+    assert frames[-1].startswith("trials: 1/2 |") and "trial 1: approach" in frames[-1]
 
 
 def test_a_resumed_run_counts_the_trials_already_done():
