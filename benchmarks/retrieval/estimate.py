@@ -48,6 +48,8 @@ def trial_cpu_s(config: RetrievalConfig, leaves: int) -> float:
 
 def estimates(config: RetrievalConfig, indices: list[int]) -> dict[int, float]:
     """The estimated CPU time of each trial [s], by trial number."""
+    if not indices:
+        return {}
     counts = leaves_in_reach(config, tuple(indices))
     return {i: trial_cpu_s(config, counts[i]) for i in indices}
 
