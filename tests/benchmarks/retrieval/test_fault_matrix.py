@@ -15,39 +15,22 @@ import dataclasses
 import json
 
 import pytest
+from small_twin import small_config, small_preset
 
-from benchmarks.retrieval import RetrievalConfig
 from benchmarks.retrieval.faults import consequences, fault_summary, fault_table
 from benchmarks.retrieval.trial import run_trial
 from leaftwin.cli import main
-from leaftwin.config import load_preset
 from perception.files import json_plain
 from sim.fault_config import KINDS, FaultConfig
 
-PRESET = """
-[scene]
-setting = "indoor"
-ee = "pneumatic"
-camera_resolution = [424, 240]
-
-[bench]
-seed = 0
-trials = 1
-distance = [0.2, 0.4]
-
-[bench.sequencer]
-approach = "paper"  # every workspace candidate attempted: the trial reaches its leaves
-max_queue = 1
-"""
 CAMERA = ("frame_drop", "black_frame")
 
 
 @pytest.fixture(scope="module")
 def config(tmp_path_factory):
-    path = tmp_path_factory.mktemp("preset") / "small.toml"
-    path.write_text(PRESET)
-    p = load_preset(path)
-    return RetrievalConfig(**p.components(), name=p.name, bench=p.bench, picture=False)
+    # approach "paper": every workspace candidate attempted, so the trial reaches its leaves
+    path = small_preset(tmp_path_factory.mktemp("preset"), approach="paper")
+    return small_config(path, picture=False)
 
 
 @pytest.fixture(scope="module")

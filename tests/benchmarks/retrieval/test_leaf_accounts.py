@@ -13,30 +13,13 @@ import sys
 from collections import Counter
 
 import pytest
+from small_twin import small_config, small_preset
 
-from benchmarks.retrieval import RetrievalConfig
 from benchmarks.retrieval.accounting import summarize
 from benchmarks.retrieval.fates import fate
 from benchmarks.retrieval.logs import kept_log
 from benchmarks.retrieval.trial import run_trial
 from control.sequencer import Observer
-from leaftwin.config import load_preset
-
-PRESET = """
-[scene]
-setting = "indoor"
-ee = "pneumatic"
-camera_resolution = [424, 240]
-
-[bench]
-seed = 1
-trials = 1
-distance = [0.2, 0.4]
-
-[bench.sequencer]
-approach = "paper"  # every workspace candidate attempted: the trial reaches its leaves
-max_queue = 6
-"""
 
 
 class _World(Observer):
@@ -50,10 +33,10 @@ class _World(Observer):
 
 @pytest.fixture(scope="module")
 def trial(tmp_path_factory):
-    path = tmp_path_factory.mktemp("preset") / "accounts.toml"
-    path.write_text(PRESET)
-    p = load_preset(path)
-    config = RetrievalConfig(**p.components(), name=p.name, bench=p.bench)
+    # approach "paper": every workspace candidate attempted, so the trial reaches its leaves
+    path = small_preset(tmp_path_factory.mktemp("preset"), "accounts", seed=1, max_queue=6,
+                        approach="paper")
+    config = small_config(path)
     world = _World()
     record = run_trial(config, 0, observers=[world])
     scene = world.scene

@@ -18,24 +18,11 @@ import time
 from pathlib import Path
 
 import pytest
+from small_twin import small_preset
 
 from leaftwin.cli import main
 
 ROOT = Path(__file__).resolve().parents[3]
-PRESET = """
-[scene]
-setting = "indoor"
-ee = "pneumatic"
-camera_resolution = [424, 240]
-
-[bench]
-seed = 0
-trials = 2
-distance = [0.2, 0.4]
-
-[bench.sequencer]
-max_queue = 1
-"""
 COMPARED = ("stages", "rates", "failure_reasons", "end_states", "perception_truth")
 
 
@@ -49,9 +36,7 @@ def _printed(text: str) -> list[str]:
 
 @pytest.fixture(scope="module")
 def preset(tmp_path_factory):
-    path = tmp_path_factory.mktemp("preset") / "small.toml"
-    path.write_text(PRESET)
-    return path
+    return small_preset(tmp_path_factory.mktemp("preset"), trials=2)
 
 
 @pytest.fixture(scope="module")

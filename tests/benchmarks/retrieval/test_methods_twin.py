@@ -12,29 +12,15 @@ from __future__ import annotations
 import json
 
 import pytest
+from small_twin import small_preset
 
 from leaftwin.cli import main
-
-PRESET = """
-[scene]
-setting = "indoor"
-ee = "pneumatic"
-
-[bench]
-seed = 0
-trials = 1
-distance = [0.2, 0.4]
-
-[bench.sequencer]
-max_queue = 12
-"""
 
 
 @pytest.fixture(scope="module")
 def preset(tmp_path_factory):
-    path = tmp_path_factory.mktemp("preset") / "small.toml"
-    path.write_text(PRESET)
-    return path
+    return small_preset(tmp_path_factory.mktemp("preset"), max_queue=12,
+                        camera_resolution=None)
 
 
 def bench(preset, tmp_path, approach: str) -> dict:

@@ -17,25 +17,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from small_twin import small_config, small_preset
 
-from benchmarks.retrieval import RetrievalConfig, run
+from benchmarks.retrieval import run
 from leaftwin.cli import main
-from leaftwin.config import load_preset
 
-PRESET = """
-[scene]
-setting = "indoor"
-ee = "pneumatic"
-camera_resolution = [424, 240]
-
-[bench]
-seed = 0
-trials = 2
-distance = [0.2, 0.4]
-
-[bench.sequencer]
-max_queue = 1
-"""
 COMPARED = ("stages", "rates", "failure_reasons")
 
 
@@ -46,15 +32,12 @@ def _outcomes(results):
 
 @pytest.fixture(scope="module")
 def preset(tmp_path_factory):
-    path = tmp_path_factory.mktemp("preset") / "small.toml"
-    path.write_text(PRESET)
-    return path
+    return small_preset(tmp_path_factory.mktemp("preset"), trials=2)
 
 
 @pytest.fixture(scope="module")
 def config(preset):
-    p = load_preset(preset)
-    return RetrievalConfig(**p.components(), name=p.name, bench=p.bench)
+    return small_config(preset)
 
 
 @pytest.fixture(scope="module")
