@@ -1,5 +1,6 @@
 """A user mistake is one line naming what is wrong, exit 2, before any work, nothing written."""
 
+import argparse
 import os
 import subprocess
 import sys
@@ -7,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from leaftwin.cli import main
+from leaftwin.cli import build_parser, main
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -46,11 +47,65 @@ def test_an_unknown_preset_key_is_named(tmp_path, capsys):
     assert "unknown key(s) ['sed']" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("body, message", [
+    ('[planner]\napproach_speed = "fast"\n',
+     '[planner] approach_speed: expected a number, got "fast" (text)'),
+    ("[bench]\ntrials = 2.5\n", "[bench] trials: expected a whole number, got 2.5 (a number)"),
+    ("[bench]\nseed = true\n", "[bench] seed: expected a whole number, got true (true or false)"),
+    ("[scene]\nee = 3\n", "[scene] ee: expected text, got 3 (a whole number)"),
+    ("[bench]\ndistance = 0.3\n", "[bench] distance: expected a list of 2 numbers, got 0.3"),
+    ('[bench]\ndistance = ["near", 0.3]\n',
+     '[bench] distance: expected a list of 2 numbers, got ["near", 0.3] (a list of 2)'),
+    ("[scene]\ncamera_resolution = [424.5, 240]\n",
+     "[scene] camera_resolution: expected a list of 2 whole numbers"),
+    ("[bench]\nsequencer = 3\n", "[bench] sequencer: expected a table, got 3 (a whole number)"),
+    ('[bench.sequencer]\ncaptures = "two"\n',
+     '[bench.sequencer] captures: expected a whole number, got "two" (text)'),
+    ("[physics]\nsupply_pressure = \"high\"\n",
+     '[physics] supply_pressure: expected a number or nothing (leave the key out), got "high"'),
+    ("[physics]\nwind = 2\n", "[physics] wind: expected a table or nothing (leave the key out)"),
+])
+def test_a_config_type_error_says_in_words_what_was_expected_and_given(tmp_path, capsys,
+                                                                         body, message):
+    bad = tmp_path / "typed.toml"
+    bad.write_text(body)
+    assert main(["bench", "--config", str(bad), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("leaftwin bench: error: typed.toml ") and message in err, err
+    assert err.count("\n") == 1 and "Traceback" not in err and "NoneType" not in err
+
+
 def test_a_negative_seed_names_the_argument(capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["bench", "--seed", "-1"])
     assert exit_info.value.code == 2
     assert "argument --seed: must be >= 0" in capsys.readouterr().err
+
+
+def test_an_argument_mistake_is_one_line(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["bench", "--trials", "x"])
+    assert exit_info.value.code == 2
+    assert capsys.readouterr().err == ("leaftwin bench: error: argument --trials: expected an "
+                                       "integer, got 'x' (see leaftwin bench --help)\n")
+
+
+def _commands(parser, prefix=()):
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield (*prefix, name), sub
+                yield from _commands(sub, (*prefix, name))
+
+
+@pytest.mark.parametrize("name", [" ".join(n) for n, _ in _commands(build_parser())])
+def test_every_command_reports_a_usage_mistake_in_one_line(name, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main([*name.split(), "--no-such-option"])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"leaftwin {name}: error: ") and err.count("\n") == 1, err
+    assert err.endswith(f"(see leaftwin {name} --help)\n") and "usage:" not in err
 
 
 @pytest.mark.parametrize("argv, message", [
