@@ -63,6 +63,7 @@ class Air:
         self.fields: list[AirField] = []
         self._next = 0.0
         self._bodies = np.zeros(0, dtype=int)
+        self._wrench = np.zeros((0, 6))
         self._version = -1
         world.add_hook(before=self._before, on_reset=self._reset)
 
@@ -72,6 +73,7 @@ class Air:
 
     def _reset(self) -> None:
         self._next, self._bodies, self._version = 0.0, np.zeros(0, dtype=int), -1
+        self._wrench = np.zeros((0, 6))
 
     def boxes(self) -> np.ndarray:
         """The colliding blade boxes of every hinged and severed leaf now."""
@@ -99,8 +101,8 @@ class Air:
             return
         self._next = world.time + UPDATE_PERIOD
         data = world.data
-        data.xfrc_applied[self._bodies] = 0.0
-        self._bodies = np.zeros(0, dtype=int)
+        np.subtract.at(data.xfrc_applied, self._bodies, self._wrench)  # others' forces stay
+        self._bodies, self._wrench = np.zeros(0, dtype=int), np.zeros((0, 6))
         if self._version != self.leaves.version:
             self._refresh()
         if len(self._boxes) == 0:
@@ -124,5 +126,5 @@ class Air:
         cap = self._share[k] * speed / UPDATE_PERIOD
         force *= np.minimum(1.0, cap / np.maximum(size, 1e-12))[:, None]
         torque = _cross(points - data.xipos[bodies], force)
-        np.add.at(data.xfrc_applied, bodies, np.column_stack([force, torque]))
-        self._bodies = np.unique(bodies)
+        self._bodies, self._wrench = bodies, np.column_stack([force, torque])
+        np.add.at(data.xfrc_applied, bodies, self._wrench)
