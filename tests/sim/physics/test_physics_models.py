@@ -9,7 +9,7 @@ from sim.physics.capture import CaptureState
 from sim.physics.cut import CutEvent
 from sim.physics.outcome import Evidence, Outcome, score
 from sim.physics.resistance import cylinder_force, sheet_extent, sheet_force
-from sim.physics.suction import operating_flow
+from sim.physics.suction import operating_flow, series_flow
 from sim.physics.wind import GustField
 
 
@@ -98,6 +98,19 @@ def test_suction_flow_meets_the_source_and_falls_as_the_mouth_closes():
     flows = [operating_flow(config, area * f, 1.2) for f in (1.0, 0.5, 0.1, 0.0)]
     assert flows[0] > flows[1] > flows[2] > flows[3] == 0.0
     assert operating_flow(config, 1.0, 1.2) == pytest.approx(config.free_flow, rel=0.01)
+
+
+def test_a_blade_over_the_opening_raises_the_cavitys_vacuum_toward_the_sources():
+    config = SuctionConfig()
+    mouth, opening = np.pi * 0.0035**2, 0.06 * 0.02
+    free = series_flow(config, mouth, opening, 1.2)
+    assert free[0] < operating_flow(config, mouth, 1.2)  # the opening adds a little resistance
+    q, cavity, duct = free
+    source = config.max_vacuum * (1 - q / config.free_flow)
+    assert cavity + duct == pytest.approx(source, rel=1e-9)  # the two orifices meet the source
+    held = [series_flow(config, mouth, opening * f, 1.2) for f in (1.0, 0.3, 0.1, 0.01)]
+    assert all(a[1] < b[1] and a[0] > b[0] for a, b in zip(held, held[1:], strict=False))
+    assert held[-1][1] > 0.5 * config.max_vacuum  # nearly sealed: most of the source's vacuum
 
 
 def test_gusts_are_seeded_stationary_and_correlated_over_their_length():
