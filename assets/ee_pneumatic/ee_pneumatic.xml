@@ -67,7 +67,7 @@
       <geom name="back_block_collision" class="collision" size="0.034 0.014 0.007" pos="0 0 0.013"
             mass="0.06"/>
       <geom name="back_block_visual" class="visual" size="0.034 0.014 0.007" pos="0 0 0.013"/>
-      <geom name="duct_visual" class="visual" type="cylinder" size="0.0035 0.0001" pos="0 0 0.02005"
+      <geom name="duct_visual" class="visual" type="cylinder" size="0.005 0.0001" pos="0 0 0.02005"
             material="duct"/>
       <geom name="wall_left_collision" class="collision" size="0.002 0.014 0.04925" pos="-0.032 0 0.06925"
             mass="0.02"/>
@@ -140,11 +140,12 @@
       <geom name="cylinder_mount_visual" class="visual" size="0.006 0.002 0.02" pos="0 -0.015 0.065"
             material="piston" mass="0.005"/>
 
-      <!-- Suction tube connector (orange) on the underside of the back block; the duct opens into
-           the back of the cavity. -->
-      <geom name="suction_connector_collision" class="collision" type="cylinder" size="0.004 0.008"
+      <!-- Suction tube connector (orange) on the underside of the back block, 12 mm across for a
+           3/8" suction hose; the duct (10 mm bore, reconstruction: README, "Suction") opens into the
+           back of the cavity. -->
+      <geom name="suction_connector_collision" class="collision" type="cylinder" size="0.006 0.008"
             pos="0 -0.022 0.013" quat="0.7071068 0.7071068 0 0" mass="0.008"/>
-      <geom name="suction_connector_visual" class="visual" type="cylinder" size="0.004 0.008"
+      <geom name="suction_connector_visual" class="visual" type="cylinder" size="0.006 0.008"
             pos="0 -0.022 0.013" quat="0.7071068 0.7071068 0 0" material="connector"/>
       <!-- Where the duct meets the cavity (its back wall centre); z points into the cavity, toward the
            opening, so the sucked air flows along -z. -->

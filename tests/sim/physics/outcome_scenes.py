@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim.config import PhysicsConfig
+from sim.config import PhysicsConfig, SuctionConfig
 from sim.testbed import build_testbed, hanging_leaf, twig
 from sim.tree import LeafSpec
 
@@ -85,10 +85,13 @@ SCENES = {
         hanging_leaf(0, [-0.015, 0.0, H], width=0.025),
         hanging_leaf(1, [0.015, 0.0, H], width=0.025))),
     # a neighbour in front of the face: lower down, leaning toward the target; the face pushes
-    # it into the target, which swings off the opening
+    # it into the target, which swings off the opening (the pneumatic tool's suction off: it
+    # draws the target back in, `test_tool`'s suction tests)
     "pushed_away": OutcomeScene("not_captured", (_target(), tilted_leaf(1, [0, 0.03, H - 0.1],
                                                                        0.4)),
-                                cause="pushed_away"),
+                                cause="pushed_away",
+                                physics={"pneumatic": PhysicsConfig(
+                                    suction=SuctionConfig(enabled=False))}),
     # a branch across the approach, 2 cm below the target's tip
     "blocked_by_branch": OutcomeScene(
         "not_captured", (_target(),),

@@ -11,7 +11,7 @@ from hardware.endeffector import CommandRejected
 from sim.config import PhysicsConfig
 from sim.drivers.firmware_io import PA_PER_PSI
 from sim.physics.capture import measure_capture
-from sim.testbed import build_testbed, hanging_leaf, twig
+from sim.testbed import build_testbed, cut_when_ready, hanging_leaf, twig
 from sim.tree import LeafSpec
 
 
@@ -48,7 +48,7 @@ def test_pneumatic_plant_pressure_switch_and_flow(leaf):
     plant.set_valve(False)
     bed.world.sleep(0.5)
     assert not plant.limit_switch() and plant.line_pressure() < 1000
-    assert 0.003 < plant.suction_flow() < 0.0045  # about 240 L/min through the 7 mm duct
+    assert 0.0065 < plant.suction_flow() < 0.008  # about 450 L/min through the 10 mm duct
     plant.set_suction(False)
     assert plant.suction_flow() == 0.0
     with pytest.raises(ValueError, match="only the electrical"):
@@ -117,6 +117,73 @@ def test_suction_pulls_a_blade_broadside_to_the_inflow_toward_the_opening():
         bed.world.sleep(0.5)
         drop[on] = leaf.tip[2] - bed.leaves.ground_truth(bed.world.data)[0].tip[2]
     assert drop[True] > 0.003 and abs(drop[False]) < 1e-4
+
+
+def _tip_beside_the_opening(suction: bool):
+    """A hanging leaf whose tip is 15 mm off the opening's axis (5 mm past its 20 mm side):
+    the tool rises until the tip is 1 mm in front of the nose, waits, then rises 4 mm more.
+
+    Returns the tip in the opening frame after the wait [m], and whether it is inside the
+    chamber 0.5 s and 1.5 s after the last rise.
+    """
+    off = 0.015
+    leaf = hanging_leaf(0, [0.0, off, H])
+    bed = build_testbed("pneumatic", [leaf], [twig(0, [-0.06, off, H + 0.004],
+                                                   [0.06, off, H + 0.004])])
+    tool, data = bed.physics.tool, bed.world.data
+    start = np.array([0.0, 0.0, leaf.tip[2] - 0.01])
+    near = np.array([0.0, 0.0, leaf.tip[2] - 0.001])
+    bed.place(start)
+    bed.physics.plant.set_suction(suction)
+    bed.move(start, near, 0.08, settle=1.0)
+
+    def tip():
+        return tool.to_opening(data, bed.leaves.ground_truth(data)[0].tip)
+
+    waited = tip()
+    bed.move(near, near + [0.0, 0.0, 0.004], 0.08, settle=0.5)
+    held = [bool(tool.inside_chamber(tip()))]
+    bed.world.sleep(1.0)
+    return waited, held + [bool(tool.inside_chamber(tip()))]
+
+
+def test_suction_draws_a_tip_15_mm_off_the_axis_over_the_opening_and_holds_it_inside():
+    half_y = 0.010  # the opening's short side is 20 mm
+    tip, held = _tip_beside_the_opening(True)
+    assert abs(tip[1]) < half_y and held == [True, True]
+    tip, held = _tip_beside_the_opening(False)
+    assert abs(tip[1]) > half_y + 0.004 and held == [False, False]
+
+
+def test_leaves_retained_at_the_back_of_the_cavity_clog_the_duct_and_a_purge_clears_it():
+    """Four leaves cut one after another, the tool moving from one to the next: the tips of
+    those retained stand on the back wall across the duct mouth's curtain."""
+    xs = (-0.045, -0.015, 0.015, 0.045)
+    leaves = [hanging_leaf(i, [x, 0.0, H], width=0.03) for i, x in enumerate(xs)]
+    bed = build_testbed("pneumatic", leaves, [twig(0, [-0.09, 0, H + 0.004],
+                                                   [0.09, 0, H + 0.004])])
+    plant, depth = bed.physics.plant, bed.physics.tool.cutter_depth
+    low = leaves[0].tip[2] - 0.02
+    here = np.array([xs[0], 0.0, low])
+    bed.place(here)
+    ee = bed.end_effector
+    ee.arm()
+    flows = [plant.suction_flow()]
+    for leaf, x in zip(leaves, xs, strict=True):
+        below, cut = np.array([x, 0.0, low]), np.array([x, 0.0, leaf.blade_base[2] + 0.01 - depth])
+        bed.move(here, below, 0.1, settle=0.1)
+        bed.move(below, cut, 0.08, settle=0.2)
+        cut_when_ready(ee, bed.world)
+        bed.world.sleep(0.3)
+        bed.move(cut, below, 0.1, settle=0.5)
+        here = below
+        flows.append(plant.suction_flow())
+    assert len(plant.retained_leaves()) == 4
+    assert flows[0] > flows[1] and min(flows[3:]) < 0.7 * flows[0]
+    ee.purge()  # blown out of the cavity, the back wall clear (one may stick by the opening)
+    bed.world.sleep(1.5)
+    assert len(plant.retained_leaves()) <= 1
+    assert plant.suction_flow() == pytest.approx(flows[0], rel=0.02)
 
 
 def test_a_blade_across_the_duct_mouth_clogs_the_suction(leaf):
