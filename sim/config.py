@@ -164,22 +164,18 @@ class SuctionConfig:
     """The pneumatic tool's suction: a vacuum source behind the duct at the cavity's back.
 
     The source's fan curve (pressure falls linearly from `max_vacuum` at no flow to 0 at
-    `free_flow`) meets the resistance of the duct mouth, a sharp orifice of the asset's radius
-    partly covered by retained leaves; the flow enters the opening as an axial velocity field.
-    The dissertation names no vacuum source: the numbers are a reconstruction, a wet/dry
-    shop vacuum (about 100 CFM free flow, 18 kPa sealed vacuum); the 7 mm duct then passes
-    about 250 L/min. Discharge coefficient of a sharp orifice 0.61 (ISO 5167); inflow in front
-    of the opening after DallaValle's centre-line equation for an unflanged hood,
-    V = Q / (10 x^2 + A) (ACGIH, Industrial Ventilation), inside a cone of `cone_half_angle`
-    (reconstruction).
+    `free_flow`) meets the tool's opening and the duct mouth in series, sharp orifices of the
+    asset's sizes, partly covered or blocked by leaves (`sim.physics.suction`). The dissertation
+    names no vacuum source (its compressor, tank and solenoid drive the cutter): the numbers are
+    a reconstruction, a wet/dry shop vacuum (about 100 CFM free flow, 18 kPa sealed vacuum); the
+    asset's 10 mm duct then passes about 455 L/min. Discharge coefficient of a sharp orifice
+    0.61 (ISO 5167).
 
     Attributes:
         enabled: whether the source runs (the pneumatic tool's firmware can switch it).
         free_flow: the source's flow with nothing in its way [m^3/s].
         max_vacuum: the source's sealed vacuum [Pa].
-        discharge_coefficient: of the duct mouth [-].
-        hood_constant: the 10 of DallaValle's equation [-].
-        cone_half_angle: half angle of the inflow cone in front of the opening [deg].
+        discharge_coefficient: of the opening and the duct mouth [-].
         purge_time: how long a purge blows the supply's compressed air out through the duct [s].
     """
 
@@ -187,17 +183,12 @@ class SuctionConfig:
     free_flow: float = 0.047
     max_vacuum: float = 18000.0
     discharge_coefficient: float = 0.61
-    hood_constant: float = 10.0
-    cone_half_angle: float = 60.0
     purge_time: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("free_flow", "max_vacuum", "discharge_coefficient", "hood_constant",
-                     "purge_time"):
+        for name in ("free_flow", "max_vacuum", "discharge_coefficient", "purge_time"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"SuctionConfig.{name} must be > 0, got {getattr(self, name)}")
-        if not 0 < self.cone_half_angle < 90:
-            raise ValueError("SuctionConfig.cone_half_angle must lie in (0, 90) deg")
 
 
 @dataclass(frozen=True)
