@@ -2,11 +2,19 @@
 
 `LeafMotion` keeps what the arm has done for the current leaf, so that backing out runs the
 same moves in reverse; when the arm has left the plan, the way back is planned anew.
+
+A forward motion (to the look or the offset pose, the straight approach) that the arm stopped
+because it felt contact is backed out of along the path it came, to that motion's start
+(`back_out`); the moves done before it are then run backwards as usual. A backing-out motion
+(that one, the retreat, the return, a way home) that meets contact again is tried again from
+where it stopped, along the same path, at most `contact_retries` times: a contact that a
+stopped, yielding arm cannot back out of needs the operator.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -17,6 +25,21 @@ from control.sequencer.observer import Observer
 from control.sequencer.records import LeafAttempt
 
 
+@dataclass(frozen=True)
+class Contact:
+    """A forward motion the arm stopped because it felt contact, to be backed out of.
+
+    Attributes:
+        phase: the motion's phase ('look', 'offset', 'approach').
+        trajectory: what the arm was following.
+        reason: the driver's contact fault ('arm_contact: ...').
+    """
+
+    phase: str
+    trajectory: JointTrajectory
+    reason: str
+
+
 class LeafMotion:
     """Follows trajectories for the current leaf and remembers the moves done.
 
@@ -25,13 +48,17 @@ class LeafMotion:
         planner: plans the way back when the arm has left the plan.
         observers: told of every motion.
         stopping: returns True once an operator stop has been given.
+        contact_retries: tries again of a backing-out motion that meets contact.
     """
 
     def __init__(self, arm: Arm, clock: Clock, planner: ApproachPlanner,
-                 observers: list[Observer], stopping: Callable[[], bool]) -> None:
+                 observers: list[Observer], stopping: Callable[[], bool],
+                 contact_retries: int = 2) -> None:
         self.arm, self.clock, self.planner = arm, clock, planner
         self.observers, self.stopping = observers, stopping
+        self.contact_retries = contact_retries
         self.done: list[JointTrajectory] = []
+        self.contact: Contact | None = None  # a stopped forward motion not yet backed out of
 
     def follow(self, leaf: LeafAttempt | None, phase: str,
                trajectory: JointTrajectory) -> FollowResult | None:
@@ -47,12 +74,54 @@ class LeafMotion:
             return None
         return result
 
+    def follow_out(self, leaf: LeafAttempt | None, phase: str,
+                   trajectory: JointTrajectory) -> FollowResult | None:
+        """Follows a backing-out motion; met contact, goes on from where it stopped (bounded).
+
+        Each contact fault is tried again along the same path from where the arm stopped, at
+        most `contact_retries` times, the motion's start contact allowed (the driver's rule);
+        the last result says how many contacts it met. None when an operator stop ended it.
+        """
+        result = self.follow(leaf, phase, trajectory)
+        contacts = 0
+        while result is not None and result.contact_fault:
+            contacts += 1
+            rest = motions.along(self.planner, trajectory, self.arm.joint_positions(),
+                                 backwards=False)
+            if rest is None:  # stopped at the path's end: it arrived
+                return FollowResult(True, result.max_tracking_error, self.arm.joint_positions())
+            if contacts > self.contact_retries:
+                return FollowResult(False, result.max_tracking_error, result.final_positions,
+                                    f"{result.reason}; met contact {contacts} times")
+            result = self.follow(leaf, phase, rest)
+        return result
+
+    def stopped_by_contact(self, phase: str, trajectory: JointTrajectory,
+                           result: FollowResult) -> None:
+        """Remembers a forward motion the arm stopped on contact, for `back_out`."""
+        self.contact = Contact(phase, trajectory, result.reason)
+
+    def back_out(self, leaf: LeafAttempt) -> FollowResult | None:
+        """Backs out of the remembered contact along its path to its start.
+
+        A completed no-op when the arm is there; None when an operator stop ended it.
+        """
+        contact, self.contact = self.contact, None
+        assert contact is not None
+        path = motions.along(self.planner, contact.trajectory, self.arm.joint_positions())
+        if path is None:
+            return FollowResult(True, 0.0, self.arm.joint_positions())
+        result = self.follow_out(leaf, "retreat", path)
+        if result is not None and not result.completed:
+            self.done = []
+        return result
+
     def retreat(self, leaf: LeafAttempt) -> tuple[FollowResult | None, bool]:
         """Backs out along the last approach; (result, moved) - moved False if nothing to undo."""
         approach = self.done.pop() if self.done else None
         if approach is None or not motions.is_motion(approach):
             return None, False
-        result = self.follow(leaf, "retreat", motions.reverse(approach))
+        result = self.follow_out(leaf, "retreat", motions.reverse(approach))
         if result is not None and not result.completed:
             self.done = []
         return result, True
@@ -63,7 +132,7 @@ class LeafMotion:
         result: FollowResult | None = FollowResult(True, 0.0, self.arm.joint_positions())
         for move in reversed(moves):
             if motions.is_motion(move):
-                result = self.follow(leaf, "return", motions.reverse(move))
+                result = self.follow_out(leaf, "return", motions.reverse(move))
                 if result is None or not result.completed:
                     return result
         return result
@@ -76,7 +145,7 @@ class LeafMotion:
             if float(np.max(np.abs(self.arm.joint_positions() - q_home))) < motions.AT_POSE:
                 return ""
             return f"{phase}: no collision-free path to the start pose"
-        result = self.follow(leaf, phase, trajectory)
+        result = self.follow_out(leaf, phase, trajectory)
         if result is None or result.completed:
             return ""
         return f"{phase}: the way to the start pose failed: {result.reason}"

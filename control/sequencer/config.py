@@ -168,6 +168,9 @@ class SequencerConfig:
         rearm_after_fault: after a cut fault, re-arm the cutter once at the start pose; if False
             a cut fault ends the run in FAULT.
         min_valid_pixels: a depth frame with fewer valid pixels counts as a failed capture.
+        contact_retries: a backing-out motion (out of a contact, the retreat, the return, a way
+            home) that the arm stops on contact again is tried again from where it stopped this
+            many times; one more contact ends the run in FAULT (the arm cannot get free alone).
         targets: which leaves a method that holds its targets queues, and how it finds them
             again in a new capture.
         servo: how the 'servo' method servos the straight approach.
@@ -184,11 +187,13 @@ class SequencerConfig:
     release: str = "retain"
     rearm_after_fault: bool = True
     min_valid_pixels: int = 1000
+    contact_retries: int = 2
     targets: TargetConfig = field(default_factory=TargetConfig)
     servo: ServoConfig = field(default_factory=ServoConfig)
 
     def __post_init__(self) -> None:
-        for name in ("captures", "max_queue", "capture_retries", "min_valid_pixels"):
+        for name in ("captures", "max_queue", "capture_retries", "min_valid_pixels",
+                     "contact_retries"):
             value = getattr(self, name)
             if int(value) != value or value < 0:
                 raise ValueError(f"SequencerConfig.{name} must be an integer >= 0, got {value}")

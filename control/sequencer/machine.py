@@ -6,8 +6,11 @@ runs the motion sequence (offset, approach, cut, retreat, return, drop or retain
 the next leaf; an empty queue asks for a new capture. Each state is one handler that returns
 the next state and why; every change is logged. A failed step goes to a defined state: no plan
 -> the next leaf; a failed capture -> retried, then FAULT; a cutter not ready or a failed cut
--> the arm backs out and returns, then RECOVERING; a failed motion -> the way home, else FAULT;
-a link error -> the drivers are stopped and FAULT. It never sees ground truth.
+-> the arm backs out and returns, then RECOVERING; a motion the arm stopped on contact -> the
+arm backs out along the path it came (`arm_contact`), returns, and the next leaf is planned
+from a new capture; a backing-out motion that keeps meeting contact -> FAULT; another failed
+motion -> the way home, else FAULT; a link error -> the drivers are stopped and FAULT. It
+never sees ground truth.
 """
 
 from __future__ import annotations
@@ -77,7 +80,8 @@ class Sequencer:
         self._q_start = np.zeros(6)
         self.disturbed = False  # the arm moved through the canopy since the last capture
         self._stopping = False
-        self.motion = LeafMotion(arm, clock, planner, self.observers, lambda: self._stopping)
+        self.motion = LeafMotion(arm, clock, planner, self.observers, lambda: self._stopping,
+                                 self.config.contact_retries)
         self.seeing = Seeing(self)
         self.operator.on_stop(self._halt_drivers)
         self._handlers: dict[State, Callable[[], Step]] = {
@@ -322,6 +326,8 @@ class Sequencer:
         result = self.motion.follow(leaf, phase, trajectory)
         if result is None:
             return None
+        if result.contact_fault:
+            return self.felt_contact(phase, trajectory, result)
         if not result.completed:
             leaf.outcome, leaf.detail = Outcome.MOTION_FAILED, f"{phase}: {result.reason}"
             self.motion.done = []  # the arm is off the plan: the way back is planned anew
@@ -329,6 +335,14 @@ class Sequencer:
         self.motion.done.append(trajectory)
         return then, (f"{phase} done (max tracking error "
                       f"{result.max_tracking_error * 1e3:.1f} mrad)")
+
+    def felt_contact(self, phase: str, trajectory: JointTrajectory, result: FollowResult) -> Step:
+        """A forward motion stopped on contact: the leaf's outcome, and backing out of it."""
+        leaf = self.leaf
+        assert leaf is not None
+        leaf.outcome, leaf.detail = Outcome.ARM_CONTACT, f"{phase}: {result.reason}"
+        self.motion.stopped_by_contact(phase, trajectory, result)
+        return State.RETREATING, f"{phase} stopped on contact ({result.reason}): backing out"
 
     def _check_cutter(self) -> Step:
         leaf, cfg = self.leaf, self.config
@@ -357,13 +371,21 @@ class Sequencer:
 
     def _retreat(self) -> Step:
         assert self.leaf is not None
-        result, moved = self.motion.retreat(self.leaf)
+        contact = self.motion.contact
+        if contact is not None:
+            result, moved = self.motion.back_out(self.leaf), True
+        else:
+            result, moved = self.motion.retreat(self.leaf)
         if not moved:
             return State.RETURNING, "no approach to back out of"
         if result is None:
             return None
+        if result.contact_fault:
+            return State.FAULT, f"retreat: cannot back out of contact: {result.reason}"
         if not result.completed:
             return State.RETURNING, f"retreat failed: {result.reason}; planning the way back"
+        if contact is not None:
+            return State.RETURNING, f"backed out of the contact along the {contact.phase} path"
         return State.RETURNING, "backed out along the approach line"
 
     def _return(self) -> Step:
@@ -373,6 +395,8 @@ class Sequencer:
         result = self.motion.unwind(leaf)
         if result is None:
             return None
+        if result.contact_fault:
+            return State.FAULT, f"return: cannot back out of contact: {result.reason}"
         if not result.completed or leaf.outcome is Outcome.MOTION_FAILED:
             failed = self.motion.home(leaf, self._q_start, "return")
             if failed:

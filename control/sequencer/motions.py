@@ -2,8 +2,11 @@
 
 The retreat is the straight approach run backwards and the return the transit run backwards:
 a time-reversed trajectory keeps its joint speed and acceleration limits and passes through the
-same checked configurations. From anywhere else (after a failed motion) the way back is the
-planner's transit to the start pose.
+same checked configurations. A motion the arm stopped part-way (it felt contact) is backed out
+of along the path it came (`along`): from where the arm stands to the path's nearest waypoint,
+then the path's waypoints back to its start, timed anew to start and end at rest. From anywhere
+else (after a failed motion) the way back is the planner's transit to the start pose, checked
+against the planner's obstacles (the robot, the ground and a capture's wood).
 """
 
 from __future__ import annotations
@@ -11,11 +14,19 @@ from __future__ import annotations
 import numpy as np
 
 from control.approach import ApproachPlan, ApproachPlanner
+from control.approach.trajectory import decimate, time_parameterize
 from control.approach.transit import unwrap_near
 from control.geometry import site_pose
 from control.interfaces import JointTrajectory
 
 AT_POSE = 1e-3  # joint distance below which the arm counts as at a pose [rad]
+# Waypoint spacing of a path backed out along [rad]: the dense samples of a timed trajectory
+# would make the new timing's spline wiggle; at 5 mrad a joint line between waypoints stays
+# within a fraction of a millimetre of the path the arm came along.
+PATH_SPACING = 0.005
+# Measured angles this close to a path [rad] count as on it (a servo's tracking error: the
+# j2n6s300's position servos hold the arm within a few mrad of their targets under gravity).
+ON_PATH = 0.02
 
 
 def plan_parts(plan: ApproachPlan) -> tuple[JointTrajectory, JointTrajectory]:
@@ -37,6 +48,52 @@ def is_motion(trajectory: JointTrajectory) -> bool:
     """True when the trajectory moves the arm at all."""
     span = np.ptp(trajectory.positions, axis=0) if len(trajectory.times) > 1 else np.zeros(1)
     return len(trajectory.times) > 1 and float(np.max(span)) > AT_POSE
+
+
+def along(planner: ApproachPlanner, trajectory: JointTrajectory, q_now: np.ndarray,
+          backwards: bool = True) -> JointTrajectory | None:
+    """From q_now (6,) [rad] along `trajectory`'s path to its start (or its end), or None if there.
+
+    The arm stands on or near the path (a motion stopped part-way): q_now is placed on the
+    path's nearest segment, and the new path runs from that point to the segment's end behind
+    it (ahead of it, forwards), then along the waypoints, thinned to `PATH_SPACING`. Within
+    `ON_PATH` of the path the arm's offset from it (its servos' tracking error, the contact's
+    push) is kept at the start and shrinks to none at the path's end, so the first targets
+    are where the arm stands: targets pulled back onto the path at once would jerk the tool
+    into what it touched. It is timed to start and end at rest within the joint limits and no
+    faster along the path than `trajectory` went (its peak joint-space speed: the straight
+    approach's Cartesian cap holds backing out along its line).
+    """
+    q_now = np.asarray(q_now, dtype=float)
+    positions = np.asarray(trajectory.positions, dtype=float)
+    if len(positions) < 2:
+        return None
+    k, on_path = _nearest_segment(positions, q_now)
+    rest = positions[k::-1] if backwards else positions[k + 1:]
+    offset = q_now - on_path
+    if float(np.max(np.abs(offset))) > ON_PATH:  # off the path: first back onto it
+        on_path, offset, rest = q_now, np.zeros_like(q_now), np.vstack([on_path, rest])
+    path = decimate(np.vstack([on_path, rest]), PATH_SPACING)
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    path = path + np.outer(1.0 - arc / max(float(arc[-1]), 1e-12), offset)
+    if float(np.max(np.abs(path[-1] - q_now))) < AT_POSE:
+        return None
+    spec, dt = planner.spec, planner.config.control_dt
+    peak = float(np.max(np.linalg.norm(trajectory.velocities, axis=1)))
+    timed = time_parameterize(path, spec.v_max, spec.a_max, dt,
+                              s_dot_max=peak if peak > 0 else None, grid_step=0.002)
+    return timed if is_motion(timed) else None
+
+
+def _nearest_segment(positions: np.ndarray, q: np.ndarray) -> tuple[int, np.ndarray]:
+    """(k, q_on): the segment (positions[k], positions[k + 1]) nearest to q, its point [rad]."""
+    a, b = positions[:-1], positions[1:]
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", q - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab),
+                                                              1e-18), 0.0, 1.0)
+    points = a + t[:, None] * ab
+    k = int(np.argmin(np.linalg.norm(points - q, axis=1)))
+    return k, points[k]
 
 
 def path_home(planner: ApproachPlanner, q_now: np.ndarray,

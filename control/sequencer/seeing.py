@@ -153,6 +153,8 @@ class Seeing:
         result = seq.motion.follow(leaf, "look", path)
         if result is None:
             return None
+        if result.contact_fault:
+            return seq.felt_contact("look", path, result)
         if not result.completed:
             leaf.outcome, leaf.detail = Outcome.MOTION_FAILED, f"look: {result.reason}"
             seq.motion.done = []

@@ -46,6 +46,7 @@ class Outcome(str, Enum):  # noqa: UP042 (StrEnum needs Python 3.11)
     NO_PLAN_AFTER_LOOK = "no_plan_after_second_look"  # its refined pose has no plan
     SKIPPED = "skipped"  # the operator skipped it
     MOTION_FAILED = "motion_failed"  # the arm did not complete a motion
+    ARM_CONTACT = "arm_contact"  # the arm felt contact on its way to the leaf and backed out
     SERVO_GAVE_UP = "servo_gave_up"  # the servoed approach lost the leaf (or was blocked)
     CUTTER_NOT_READY = "cutter_not_ready"  # the end-effector did not report ready in time
     CUT_REFUSED = "cut_refused"  # the end-effector refused the cut command

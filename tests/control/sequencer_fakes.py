@@ -111,8 +111,16 @@ def in_frame(detection: LeafDetection, T: np.ndarray) -> LeafDetection:
                                points=np.asarray(detection.points).reshape(-1, 3) @ R.T + p)
 
 
+CONTACT = "arm_contact: 26.3 N at the tool (limit 20.0 N)"  # the twin's driver's words
+
+
 class FakeArm:
-    """Jumps to each trajectory's end, taking its duration; `fail_on` follows fail."""
+    """Jumps to each trajectory's end, taking its duration; `fail_on` follows fail.
+
+    With `contact`, the follows for which it returns True (given the follow's number) stop
+    half-way with a contact fault, as the arm's contact monitor stops them. `gaps` holds each
+    trajectory's start distance from the arm [rad].
+    """
 
     def __init__(self, clock: FakeClock, q0: np.ndarray, fail_on: tuple[int, ...] = ()) -> None:
         self.clock, self.q, self.fail_on = clock, np.array(q0, float), fail_on
@@ -120,6 +128,8 @@ class FakeArm:
         self.speeds: list[tuple[np.ndarray, float]] = []
         self.stops = 0
         self.during_follow: Callable[[int], None] | None = None
+        self.contact: Callable[[int], bool] | None = None
+        self.gaps: list[float] = []
         self._stopped = False
 
     def __enter__(self):
@@ -146,11 +156,16 @@ class FakeArm:
 
     def follow(self, trajectory: JointTrajectory) -> FollowResult:
         self.follows.append(trajectory)
+        self.gaps.append(float(np.max(np.abs(trajectory.positions[0] - self.q))))
         index, self._stopped = len(self.follows), False
         if self.during_follow is not None:
             self.during_follow(index)
         if self._stopped:
             return FollowResult(False, 0.0, self.q.copy(), "stopped")
+        if self.contact is not None and self.contact(index):
+            self.clock.sleep(0.5 * trajectory.duration)
+            self.q = trajectory.positions[len(trajectory.times) // 2].copy()
+            return FollowResult(False, 0.001, self.q.copy(), CONTACT)
         if index in self.fail_on:
             self.clock.sleep(0.5 * trajectory.duration)
             self.q = trajectory.positions[len(trajectory.times) // 2].copy()
