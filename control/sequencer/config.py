@@ -44,6 +44,14 @@ class TargetConfig:
 
     Attributes:
         min_score: a detection whose stem/tip order is less sure than this is not queued [-].
+        min_confidence: a detection whose calibrated confidence (`LeafDetection.confidence`,
+            the chance that the true cut point falls in the opening when the cutter aims at it)
+            is lower is not queued [-]. 0.7: the detector's skip threshold, chosen on the
+            calibration views (perception/leaf/README.md, "Confidence": at 0.7 the targets
+            there had 99 % stem and tip right and 94 % of the true cut points in the opening;
+            the benchmark's views, predicted 0.70 / observed 0.66-0.71 in the 0.6-0.8 bin).
+            A confidence of 0, the detector's mark of one not judged (a preset without the
+            partial stage, strap leaves), is not held to it.
         length: (min, max) plausible blade length of the crop [m] (avocado 54-150 mm: a
             shorter detection is a fragment of an occluded leaf).
         width: (min, max) plausible blade width [m] (avocado 24-86 mm).
@@ -62,6 +70,7 @@ class TargetConfig:
     """
 
     min_score: float = 0.5
+    min_confidence: float = 0.7
     length: tuple[float, float] = (0.05, 0.16)
     width: tuple[float, float] = (0.022, 0.09)
     match_distance: float = 0.025
@@ -82,7 +91,7 @@ class TargetConfig:
                      "look_match", "support_distance"):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
                 raise ValueError(f"TargetConfig.{name} must be > 0, got {getattr(self, name)}")
-        for name in ("min_score", "min_support"):
+        for name in ("min_score", "min_confidence", "min_support"):
             if not 0 <= getattr(self, name) <= 1:
                 raise ValueError(f"TargetConfig.{name} must lie in [0, 1], "
                                  f"got {getattr(self, name)}")

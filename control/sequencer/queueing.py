@@ -3,8 +3,9 @@
 A leaf is a candidate when its offset and final poses (for either roll of the opening) lie in
 the arm's workspace, the planner's reachability map: the dissertation's "leaves that have a
 pose within the arm's workspace". A method that holds its targets also asks for a resolved
-stem end (the detector's stem/tip score), a blade of the crop's size (not a fragment of an
-occluded leaf) and a whole view, and aims the cut along the petiole the detection carries.
+stem end (the detector's stem/tip score and its calibrated confidence), a blade of the crop's
+size (not a fragment of an occluded leaf) and a whole view, and aims the cut along the petiole
+the detection carries.
 Candidates are queued nearest the camera first.
 """
 
@@ -41,12 +42,17 @@ def target_check(detection: Any, config: TargetConfig) -> str:
     """Returns '' when a detection is a target that holds, else why not.
 
     Reads `score` (the stem/tip order's confidence), `dimensions` and, where the detector
-    sets them, `partial` (a blade seen only in part) and `target` (the detector's own verdict:
-    whole, or partial with its base and petiole seen, which the cutter can still aim at).
+    sets them, `confidence` (the calibrated chance that the cut point falls in the opening),
+    `partial` (a blade seen only in part) and `target` (the detector's own verdict: whole, or
+    partial with its base and petiole seen, which the cutter can still aim at).
     """
     score = float(getattr(detection, "score", 0.0))
     if score < config.min_score:
         return f"stem end unresolved (stem/tip score {score:.2f} < {config.min_score:.2f})"
+    confidence = float(getattr(detection, "confidence", 0.0))
+    if 0.0 < confidence < config.min_confidence:  # 0: the detector judged none (strap leaves)
+        return (f"stem end unresolved (confidence {confidence:.2f} < "
+                f"{config.min_confidence:.2f})")
     length, width = (float(v) for v in np.asarray(detection.dimensions, dtype=float)[:2])
     (l_min, l_max), (w_min, w_max) = config.length, config.width
     if not (l_min <= length <= l_max and w_min <= width <= w_max):

@@ -105,6 +105,22 @@ def test_unresolved_fragments_and_partial_views_are_not_queued(wood_planner, pla
     assert sum(a.candidate for a in paper) >= 2  # the paper's check is the workspace alone
 
 
+def test_detections_less_confident_than_the_threshold_are_not_queued(wood_planner, planning):
+    leaf = sure(detection_of(leaf_at(*planning, Q_FINAL)))
+    doubtful, confident = (dataclasses.replace(leaf, confidence=c) for c in (0.55, 0.85))
+    unjudged = dataclasses.replace(leaf, confidence=0.0)  # a preset that scores no confidence
+    held = build_queue([doubtful, confident, unjudged], np.eye(4), wood_planner, 0,
+                       targets=TargetConfig())
+    assert [a.candidate for a in held] == [False, True, True]
+    assert held[0].detail == "unusable detection: stem end unresolved (confidence 0.55 < 0.70)"
+    looser = build_queue([doubtful], np.eye(4), wood_planner, 0,
+                         targets=TargetConfig(min_confidence=0.5))
+    assert looser[0].candidate
+    assert build_queue([doubtful], np.eye(4), wood_planner, 0)[0].candidate  # the paper's
+    with pytest.raises(ValueError, match="min_confidence"):
+        TargetConfig(min_confidence=1.5)
+
+
 def test_the_cut_is_aimed_along_the_petiole_the_detection_carries():
     @dataclasses.dataclass(frozen=True)
     class WithPetiole(LeafDetection):
