@@ -3,10 +3,12 @@
 On a timeline of simulated time (`sim_time`, with the trial as `trial`), per trial under
 `trial_N/`: the wrist camera's colour and depth images with its intrinsics and pose, the point
 cloud coloured by detected leaf (grey: not a leaf), each leaf's box and frame labelled with its
-queue order and outcome, the planned and the executed paths of the end-effector's opening, the
-robot's arm-base pose and joint angles over time, the sequencer's state changes with their
-reasons, and the cut events with their outcomes. `leaftwin bench --rerun` spawns the viewer;
-`--rerun-save FILE.rrd` writes a recording (`rerun FILE.rrd` opens it).
+queue order and outcome, the wood the planner plans around after each capture (its capsules
+in the arm's base frame, under `world/base/wood`), the planned and the executed paths of the
+end-effector's opening, the robot's arm-base pose and joint angles over time, the sequencer's
+state changes with their reasons, and the cut events with their outcomes. `leaftwin bench
+--rerun` spawns the viewer; `--rerun-save FILE.rrd` writes a recording (`rerun FILE.rrd`
+opens it).
 """
 
 from __future__ import annotations
@@ -35,6 +37,20 @@ def _quaternions_xyzw(rotations: np.ndarray) -> np.ndarray:
     from scipy.spatial.transform import Rotation
 
     return Rotation.from_matrix(rotations).as_quat()
+
+
+def _z_to_xyzw(axis: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """(N, 4) quaternions (x, y, z, w) turning +z onto each row of `axis` (N, 3)."""
+    from scipy.spatial.transform import Rotation
+
+    z = np.array([0.0, 0.0, 1.0])
+    unit = np.where(lengths[:, None] > 1e-12, axis / np.maximum(lengths, 1e-12)[:, None], z)
+    turn = np.cross(z, unit)
+    sin, cos = np.linalg.norm(turn, axis=1), unit @ z
+    angle = np.arctan2(sin, cos)
+    about = np.where(sin[:, None] > 1e-12, turn / np.maximum(sin, 1e-12)[:, None],
+                     np.array([1.0, 0.0, 0.0]))  # parallel: any axis across z (0 or pi)
+    return Rotation.from_rotvec(about * angle[:, None]).as_quat()
 
 
 class RerunViewer(Observer):
@@ -120,6 +136,22 @@ class RerunViewer(Observer):
         self._log(f"{camera}/depth", rr.DepthImage(frame.depth, meter=1.0))
         self._log_cloud(camera, frame, queue)
         self._log_leaves(camera, queue)
+        self._log_wood(capture)
+
+    def _log_wood(self, capture: CaptureRecord) -> None:
+        """The capture's wood as capsules in the arm's base frame (cleared when it has none)."""
+        rr = self.rr
+        capsules = [c for c in capture.wood if hasattr(c, "p_from")]
+        if not capsules:
+            self._log("world/base/wood", rr.Clear(recursive=False))
+            return
+        start = np.array([c.p_from for c in capsules], dtype=float)
+        axis = np.array([c.p_to for c in capsules], dtype=float) - start
+        lengths = np.linalg.norm(axis, axis=1)
+        self._log("world/base/wood", rr.Capsules3D(
+            lengths=lengths, radii=[c.radius for c in capsules], translations=start,
+            quaternions=[rr.Quaternion(xyzw=q) for q in _z_to_xyzw(axis, lengths)],
+            colors=[(140, 90, 45)] * len(capsules), labels=[c.name for c in capsules]))
 
     def _log_cloud(self, camera: str, frame: Any, queue: list[LeafAttempt]) -> None:
         """The whole cloud in grey (every 4th point), each detected leaf's points in its colour."""
