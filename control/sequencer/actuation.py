@@ -8,7 +8,8 @@ because it felt contact is backed out of along the path it came, to that motion'
 (`back_out`); the moves done before it are then run backwards as usual. A backing-out motion
 (that one, the retreat, the return, a way home) that meets contact again is tried again from
 where it stopped, along the same path, at most `contact_retries` times: a contact that a
-stopped, yielding arm cannot back out of needs the operator.
+stopped, yielding arm cannot back out of is left by the planner's way home (around the
+wood it knows), itself tried as often; only when that fails too does the operator have to help.
 """
 
 from __future__ import annotations
@@ -59,6 +60,7 @@ class LeafMotion:
         self.contact_retries = contact_retries
         self.done: list[JointTrajectory] = []
         self.contact: Contact | None = None  # a stopped forward motion not yet backed out of
+        self.lost = False  # the arm left the plan backing out: the way home is planned anew
 
     def follow(self, leaf: LeafAttempt | None, phase: str,
                trajectory: JointTrajectory) -> FollowResult | None:
@@ -74,8 +76,8 @@ class LeafMotion:
             return None
         return result
 
-    def follow_out(self, leaf: LeafAttempt | None, phase: str,
-                   trajectory: JointTrajectory) -> FollowResult | None:
+    def follow_out(self, leaf: LeafAttempt | None, phase: str, trajectory: JointTrajectory,
+                   slow: bool = False) -> FollowResult | None:
         """Follows a backing-out motion; met contact, goes on from where it stopped (bounded).
 
         Each contact fault is tried again along the same path from where the arm stopped, at
@@ -87,7 +89,7 @@ class LeafMotion:
         while result is not None and result.contact_fault:
             contacts += 1
             rest = motions.along(self.planner, trajectory, self.arm.joint_positions(),
-                                 backwards=False)
+                                 backwards=False, slow=slow)
             if rest is None:  # stopped at the path's end: it arrived
                 return FollowResult(True, result.max_tracking_error, self.arm.joint_positions())
             if contacts > self.contact_retries:
@@ -108,12 +110,14 @@ class LeafMotion:
         """
         contact, self.contact = self.contact, None
         assert contact is not None
-        path = motions.along(self.planner, contact.trajectory, self.arm.joint_positions())
+        slow = contact.phase == "approach"
+        path = motions.along(self.planner, contact.trajectory, self.arm.joint_positions(),
+                             slow=slow)
         if path is None:
             return FollowResult(True, 0.0, self.arm.joint_positions())
-        result = self.follow_out(leaf, "retreat", path)
+        result = self.follow_out(leaf, "retreat", path, slow)
         if result is not None and not result.completed:
-            self.done = []
+            self.done, self.lost = [], True
         return result
 
     def retreat(self, leaf: LeafAttempt) -> tuple[FollowResult | None, bool]:
@@ -121,9 +125,9 @@ class LeafMotion:
         approach = self.done.pop() if self.done else None
         if approach is None or not motions.is_motion(approach):
             return None, False
-        result = self.follow_out(leaf, "retreat", motions.reverse(approach))
+        result = self.follow_out(leaf, "retreat", motions.reverse(approach), slow=True)
         if result is not None and not result.completed:
-            self.done = []
+            self.done, self.lost = [], True
         return result, True
 
     def unwind(self, leaf: LeafAttempt | None) -> FollowResult | None:
@@ -139,7 +143,7 @@ class LeafMotion:
 
     def home(self, leaf: LeafAttempt | None, q_home: np.ndarray, phase: str) -> str:
         """Moves to q_home by a planned path; '' on success (or an operator stop), else why not."""
-        self.done = []
+        self.done, self.lost = [], False
         trajectory = motions.path_home(self.planner, self.arm.joint_positions(), q_home)
         if trajectory is None:
             if float(np.max(np.abs(self.arm.joint_positions() - q_home))) < motions.AT_POSE:

@@ -8,9 +8,9 @@ the next state and why; every change is logged. A failed step goes to a defined 
 -> the next leaf; a failed capture -> retried, then FAULT; a cutter not ready or a failed cut
 -> the arm backs out and returns, then RECOVERING; a motion the arm stopped on contact -> the
 arm backs out along the path it came (`arm_contact`), returns, and the next leaf is planned
-from a new capture; a backing-out motion that keeps meeting contact -> FAULT; another failed
-motion -> the way home, else FAULT; a link error -> the drivers are stopped and FAULT. It
-never sees ground truth.
+from a new capture; a backing-out motion that keeps meeting contact -> the way home, else
+FAULT; another failed motion -> the way home, else FAULT; a link error -> the drivers are
+stopped and FAULT. It never sees ground truth.
 """
 
 from __future__ import annotations
@@ -246,7 +246,7 @@ class Sequencer:
             leaf.outcome, leaf.detail = outcome, detail
         self.attempts.append(leaf)
         self.disturbed |= leaf.motion_s > 0
-        self.leaf, self.parts, self.motion.done = None, None, []
+        self.leaf, self.parts, self.motion.done, self.motion.lost = None, None, [], False
         for observer in self.observers:
             observer.on_attempt(leaf)
 
@@ -381,7 +381,8 @@ class Sequencer:
         if result is None:
             return None
         if result.contact_fault:
-            return State.FAULT, f"retreat: cannot back out of contact: {result.reason}"
+            return State.RETURNING, (f"cannot back out of contact: {result.reason}; planning "
+                                     f"the way back")
         if not result.completed:
             return State.RETURNING, f"retreat failed: {result.reason}; planning the way back"
         if contact is not None:
@@ -395,9 +396,7 @@ class Sequencer:
         result = self.motion.unwind(leaf)
         if result is None:
             return None
-        if result.contact_fault:
-            return State.FAULT, f"return: cannot back out of contact: {result.reason}"
-        if not result.completed or leaf.outcome is Outcome.MOTION_FAILED:
+        if not result.completed or leaf.outcome is Outcome.MOTION_FAILED or self.motion.lost:
             failed = self.motion.home(leaf, self._q_start, "return")
             if failed:
                 return State.FAULT, failed

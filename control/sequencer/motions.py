@@ -24,9 +24,6 @@ AT_POSE = 1e-3  # joint distance below which the arm counts as at a pose [rad]
 # would make the new timing's spline wiggle; at 5 mrad a joint line between waypoints stays
 # within a fraction of a millimetre of the path the arm came along.
 PATH_SPACING = 0.005
-# Measured angles this close to a path [rad] count as on it (a servo's tracking error: the
-# j2n6s300's position servos hold the arm within a few mrad of their targets under gravity).
-ON_PATH = 0.02
 
 
 def plan_parts(plan: ApproachPlan) -> tuple[JointTrajectory, JointTrajectory]:
@@ -51,18 +48,19 @@ def is_motion(trajectory: JointTrajectory) -> bool:
 
 
 def along(planner: ApproachPlanner, trajectory: JointTrajectory, q_now: np.ndarray,
-          backwards: bool = True) -> JointTrajectory | None:
+          backwards: bool = True, slow: bool = False) -> JointTrajectory | None:
     """From q_now (6,) [rad] along `trajectory`'s path to its start (or its end), or None if there.
 
     The arm stands on or near the path (a motion stopped part-way): q_now is placed on the
     path's nearest segment, and the new path runs from that point to the segment's end behind
-    it (ahead of it, forwards), then along the waypoints, thinned to `PATH_SPACING`. Within
-    `ON_PATH` of the path the arm's offset from it (its servos' tracking error, the contact's
-    push) is kept at the start and shrinks to none at the path's end, so the first targets
-    are where the arm stands: targets pulled back onto the path at once would jerk the tool
-    into what it touched. It is timed to start and end at rest within the joint limits and no
-    faster along the path than `trajectory` went (its peak joint-space speed: the straight
-    approach's Cartesian cap holds backing out along its line).
+    it (ahead of it, forwards), then along the waypoints, thinned to `PATH_SPACING`. The arm's
+    offset from the path (its servos' tracking error, the contact's push: tens of mrad) is
+    kept at the start and shrinks linearly along the path to none at its end, so the first
+    targets are where the arm stands: targets pulled back onto the path at once would jerk
+    the tool into what it touched. It is timed to start and end at rest within the joint limits, as
+    the planner times a transit; `slow` (a straight approach's line) keeps it no faster along
+    the path than `trajectory` went (its peak joint-space speed), so the approach's Cartesian
+    cap holds about as it did on the way in.
     """
     q_now = np.asarray(q_now, dtype=float)
     positions = np.asarray(trajectory.positions, dtype=float)
@@ -71,17 +69,18 @@ def along(planner: ApproachPlanner, trajectory: JointTrajectory, q_now: np.ndarr
     k, on_path = _nearest_segment(positions, q_now)
     rest = positions[k::-1] if backwards else positions[k + 1:]
     offset = q_now - on_path
-    if float(np.max(np.abs(offset))) > ON_PATH:  # off the path: first back onto it
-        on_path, offset, rest = q_now, np.zeros_like(q_now), np.vstack([on_path, rest])
     path = decimate(np.vstack([on_path, rest]), PATH_SPACING)
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
     path = path + np.outer(1.0 - arc / max(float(arc[-1]), 1e-12), offset)
     if float(np.max(np.abs(path[-1] - q_now))) < AT_POSE:
         return None
     spec, dt = planner.spec, planner.config.control_dt
-    peak = float(np.max(np.linalg.norm(trajectory.velocities, axis=1)))
-    timed = time_parameterize(path, spec.v_max, spec.a_max, dt,
-                              s_dot_max=peak if peak > 0 else None, grid_step=0.002)
+    if slow:
+        peak = float(np.max(np.linalg.norm(trajectory.velocities, axis=1)))
+        timed = time_parameterize(path, spec.v_max, spec.a_max, dt,
+                                  s_dot_max=peak if peak > 0 else None, grid_step=0.002)
+    else:
+        timed = time_parameterize(path, spec.v_max, spec.a_max, dt, grid_step=0.02)
     return timed if is_motion(timed) else None
 
 

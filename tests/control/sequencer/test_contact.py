@@ -108,19 +108,36 @@ def test_contact_on_the_way_to_the_offset_backs_out_to_the_start(planner, planni
     np.testing.assert_allclose(arm.q, planning[1].q_home, atol=1e-6)
 
 
-@pytest.mark.parametrize("retries", [0, 2])
-def test_backing_out_that_meets_contact_again_ends_the_run_with_its_reason(planner, planning,
-                                                                           retries):
-    sequencer, arm, _ = build(planner, planning, [two_leaves(planning)], contact_retries=retries)
+def test_backing_out_that_keeps_meeting_contact_goes_home_by_a_planned_path(planner, planning):
+    sequencer, arm, _ = build(planner, planning, [two_leaves(planning)])
     on_approach, _ = in_state(sequencer, State.APPROACHING)
-    in_retreat, retreats = in_state(sequencer, State.RETREATING, times=100)
+    in_retreat, retreats = in_state(sequencer, State.RETREATING, times=3)
     arm.contact = lambda k: on_approach(k) or in_retreat(k)
     result = sequencer.run()
+    assert result.state is State.DONE and len(retreats) == 3  # the back-out and two tries
+    assert [a.outcome for a in result.attempts] == [Outcome.ARM_CONTACT, Outcome.CUT_DONE]
+    home = arm.follows[retreats[-1]]  # planned from where the last try stopped
+    assert arm.gaps[retreats[-1]] < 1e-9
+    np.testing.assert_allclose(home.positions[-1], planning[1].q_home, atol=1e-6)
+    reasons = [t.reason for t in result.transitions if t.source is State.RETREATING]
+    assert reasons[0].startswith("cannot back out of contact: arm_contact")
+    assert "met contact 3 times; planning the way back" in reasons[0]
+
+
+@pytest.mark.parametrize("retries", [0, 2])
+def test_a_way_out_that_meets_contact_at_every_try_ends_the_run_with_its_reason(planner, planning,
+                                                                               retries):
+    sequencer, arm, _ = build(planner, planning, [two_leaves(planning)], contact_retries=retries)
+    on_approach, _ = in_state(sequencer, State.APPROACHING)
+    backing, outs = in_state(sequencer, State.RETREATING, times=100)
+    homing, homes = in_state(sequencer, State.RETURNING, times=100)
+    arm.contact = lambda k: on_approach(k) or backing(k) or homing(k)
+    result = sequencer.run()
     assert result.state is State.FAULT
-    assert result.reason.startswith("retreat: cannot back out of contact: arm_contact")
-    assert f"met contact {retries + 1} times" in result.reason
-    assert len(retreats) == retries + 1 and len(arm.follows) == retreats[-1]
-    assert max(arm.gaps) < 1e-9  # each try went on from where the last one stopped
+    assert result.reason.startswith("return: the way to the start pose failed: arm_contact")
+    assert result.reason.endswith(f"met contact {retries + 1} times")
+    assert len(outs) == len(homes) == retries + 1  # bounded: no loop
+    assert len(arm.follows) == homes[-1] and max(arm.gaps) < 1e-9
     assert [a.outcome for a in result.attempts] == [Outcome.ARM_CONTACT, Outcome.PENDING]
 
 
