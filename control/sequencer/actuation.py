@@ -3,9 +3,9 @@
 `LeafMotion` keeps what the arm has done for the current leaf, so that backing out runs the
 same moves in reverse; when the arm has left the plan, the way back is planned anew.
 
-A forward motion (to the look or the offset pose, the straight approach) that the arm stopped
-because it felt contact is backed out of along the path it came, to that motion's start
-(`back_out`); the moves done before it are then run backwards as usual. A backing-out motion
+A straight approach that the arm stopped because it felt contact is backed out of along the
+line it came, to the offset pose (`back_out`); the moves done before it are then run
+backwards as usual. A backing-out motion
 (that one, the retreat, the return, a way home) that meets contact again is tried again from
 where it stopped, along the same path, at most `contact_retries` times: a contact that a
 stopped, yielding arm cannot back out of is left by the planner's way home (around the
@@ -28,10 +28,10 @@ from control.sequencer.records import LeafAttempt
 
 @dataclass(frozen=True)
 class Contact:
-    """A forward motion the arm stopped because it felt contact, to be backed out of.
+    """A motion the arm stopped because it felt contact, to be backed out of.
 
     Attributes:
-        phase: the motion's phase ('look', 'offset', 'approach').
+        phase: the motion's phase ('approach').
         trajectory: what the arm was following.
         reason: the driver's contact fault ('arm_contact: ...').
     """
@@ -100,7 +100,7 @@ class LeafMotion:
 
     def stopped_by_contact(self, phase: str, trajectory: JointTrajectory,
                            result: FollowResult) -> None:
-        """Remembers a forward motion the arm stopped on contact, for `back_out`."""
+        """Remembers a motion the arm stopped on contact, for `back_out`."""
         self.contact = Contact(phase, trajectory, result.reason)
 
     def back_out(self, leaf: LeafAttempt) -> FollowResult | None:

@@ -6,11 +6,11 @@ runs the motion sequence (offset, approach, cut, retreat, return, drop or retain
 the next leaf; an empty queue asks for a new capture. Each state is one handler that returns
 the next state and why; every change is logged. A failed step goes to a defined state: no plan
 -> the next leaf; a failed capture -> retried, then FAULT; a cutter not ready or a failed cut
--> the arm backs out and returns, then RECOVERING; a motion the arm stopped on contact -> the
-arm backs out along the path it came (`arm_contact`), returns, and the next leaf is planned
-from a new capture; a backing-out motion that keeps meeting contact -> the way home, else
-FAULT; another failed motion -> the way home, else FAULT; a link error -> the drivers are
-stopped and FAULT. It never sees ground truth.
+-> the arm backs out and returns, then RECOVERING; a motion the arm stopped on contact
+(`arm_contact`) -> the arm backs out along the approach line it came and returns (from a
+transit: the way home), and the next leaf is planned from a new capture; a backing-out motion
+that keeps meeting contact -> the way home, else FAULT; another failed motion -> the way
+home, else FAULT; a link error -> the drivers are stopped and FAULT. It never sees ground truth.
 """
 
 from __future__ import annotations
@@ -337,10 +337,19 @@ class Sequencer:
                       f"{result.max_tracking_error * 1e3:.1f} mrad)")
 
     def felt_contact(self, phase: str, trajectory: JointTrajectory, result: FollowResult) -> Step:
-        """A forward motion stopped on contact: the leaf's outcome, and backing out of it."""
+        """A forward motion stopped on contact: the leaf's outcome, and the way out.
+
+        The straight approach is backed out of along its line (RETREATING), then the moves
+        before it are run backwards; a transit (to the look or the offset pose), a joint move
+        with no line to keep, is left by the planner's way home around the wood it knows.
+        """
         leaf = self.leaf
         assert leaf is not None
         leaf.outcome, leaf.detail = Outcome.ARM_CONTACT, f"{phase}: {result.reason}"
+        if phase != "approach":
+            self.motion.done, self.motion.lost = [], True
+            return State.RETURNING, (f"{phase} stopped on contact ({result.reason}): planning "
+                                     f"the way back")
         self.motion.stopped_by_contact(phase, trajectory, result)
         return State.RETREATING, f"{phase} stopped on contact ({result.reason}): backing out"
 
