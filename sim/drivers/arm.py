@@ -25,6 +25,11 @@ from sim.world import World
 
 DEFAULT_JOINTS = tuple(f"arm/joint_{i}" for i in range(1, 7))
 CONTACT_HOLD = 0.1  # [s] held after a contact stop, a few periods of the joints' servo loops
+# [s] a motion's first commands blend from the target the servos hold (bumpless transfer): the
+# held target differs from the measured angles by the servo's steady-state error (gravity, a
+# contact it relaxed from), and a command that jumped to the measured angles would move the arm
+# by that error at once, back into what it stopped against.
+BLEND_TIME = 0.1
 
 
 class SimArm:
@@ -104,6 +109,7 @@ class SimArm:
             self.before_motion(self.qpos_index, trajectory.positions)
         q_ref, qd_ref = self._references(trajectory)
         ctrl_ref = q_ref + self._feedforward * qd_ref  # (T, 6) every step's command, at once
+        self._blend_from_held(ctrl_ref)
         measured = np.empty_like(q_ref)  # (T, 6) the joints after each step [rad]
         monitor = self.contact
         start = None if monitor is None else monitor.read(self.data)
@@ -122,6 +128,19 @@ class SimArm:
                 return FollowResult(False, _worst(measured[: k + 1], q_ref),
                                     self.joint_positions(), fault)
         return FollowResult(True, _worst(measured, q_ref), self.joint_positions())
+
+    def _blend_from_held(self, ctrl_ref: np.ndarray) -> None:
+        """Shifts the first `BLEND_TIME` of commands (T, 6) so they start at the held target.
+
+        The shift is the held target's offset from the first command, fading linearly to zero;
+        a target farther than `start_tolerance` from it is no hold (nothing commanded yet).
+        """
+        offset = self.data.ctrl[self.ctrl_index] - ctrl_ref[0]
+        if float(np.max(np.abs(offset))) > self.start_tolerance:
+            return
+        n = min(len(ctrl_ref), max(1, int(round(BLEND_TIME / self.model.opt.timestep))))
+        fade = 1.0 - np.arange(n) / n  # (n,) 1 at the first step, towards 0
+        ctrl_ref[:n] += fade[:, None] * offset
 
     def velocity(self, qd: np.ndarray, duration: float) -> FollowResult:
         """Steps the physics for `duration` [s] with targets moving at qd (6,) [rad/s].

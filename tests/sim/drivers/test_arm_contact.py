@@ -121,3 +121,16 @@ def test_the_tool_wrench_is_the_least_squares_one_along_a_path_into_a_singularit
         expected = np.linalg.lstsq(Js.T, tau, rcond=SINGULAR_RCOND)[0]
         np.testing.assert_allclose(solve(Js, tau), expected, rtol=1e-6, atol=1e-9)
     assert solve._reference is not None and solve._reference[1] < 1e-12  # ended singular
+
+
+def test_a_motion_starts_from_the_target_the_servos_hold():
+    arm, _ = _arm(LIMIT)
+    q0 = arm.joint_positions()
+    assert arm.follow(_swing(arm, q0, q0 + SWING)).contact_fault
+    held = arm.data.ctrl[arm.ctrl_index].copy()  # where it stopped; the wood pushed it back
+    gap = float(np.max(np.abs(held - arm.joint_positions())))
+    assert gap > 5e-4  # a jump to the measured angles would move the arm this much
+    first: list[np.ndarray] = []
+    arm.world.add_hook(before=lambda w: first or first.append(w.data.ctrl[arm.ctrl_index].copy()))
+    assert arm.follow(_swing(arm, arm.joint_positions(), q0)).completed
+    assert float(np.max(np.abs(first[0] - held))) < 0.1 * gap
