@@ -63,10 +63,10 @@ class CapturePhysics:
     def hinge_along(self, qpos_index: np.ndarray, positions: np.ndarray) -> np.ndarray:
         """Hinges the leaves the tool can touch along an arm motion, before it moves.
 
-        Leaves hinged already keep their motion; the others are re-assigned, so every leaf the
-        arm, tool or camera can reach on the way is dynamic and collides
-        (`sim.physics.coverage.leaves_along` on `path_geoms`), those nearest the motion's end
-        first when there are more than slots.
+        Leaves hinged already keep their motion; the others are re-assigned, so every leaf whose
+        petiole or blade comes within the coverage margin of the arm's, tool's or camera's true
+        shape on the way is dynamic and collides (`sim.physics.coverage.leaves_along` on
+        `path_geoms`), those nearest the motion's end first when there are more than slots.
 
         Args:
             qpos_index: (6,) the arm joints' qpos addresses.

@@ -90,7 +90,6 @@ def test_a_dense_crown_approach_goes_through_no_leaf():
 
 
 @pytest.mark.slow
-@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the coverage of no geoms is empty
 def test_without_hinging_for_the_motion_the_same_approach_goes_through_leaves():
     """The check sees ghosts: with no leaf hinged along the path the robot passes through."""
     ghosts, _, _ = _approach(lambda physics: np.zeros(0, dtype=int))
