@@ -108,6 +108,14 @@ class World:
         if on_reset is not None:
             self._on_reset.append(on_reset)
 
+    def wrap_hooks(self, wrap: Callable[[StepHook], StepHook]) -> None:
+        """Replaces every registered step hook (before and after) by `wrap(hook)`, in place.
+
+        For instrumenting the hooks (a profiler's timers); hooks added later are not wrapped.
+        """
+        self._before[:] = [wrap(hook) for hook in self._before]
+        self._after[:] = [wrap(hook) for hook in self._after]
+
     def step(self, n: int = 1) -> None:
         """Advances the physics `n` steps, running the hooks around each.
 
