@@ -220,6 +220,7 @@ def summarize(timers: Timers, rows: list[dict[str, Any]],
             "in_trial_mj_step": _in_trial_step(timers, rows),
             "motions": {"count": len(motions),
                         "touchable_mean": _mean([m["touchable"] for m in motions]),
+                        "neighbours_mean": _mean([m.get("neighbours", 0) for m in motions]),
                         "hinged_mean": _mean([m["hinged"] for m in motions])},
             "whole_over_bare": whole / bare if bare else None,
             "goals": {"whole_trial_real_time_factor_min": 20.0, "whole_over_bare_min": 0.6}}
@@ -262,7 +263,8 @@ def format_report(report: dict[str, Any]) -> str:
     motions = report["motions"]
     if motions["count"]:
         lines.append(f"{motions['count']} arm motions: {motions['touchable_mean']:.1f} leaves "
-                     f"touchable, {motions['hinged_mean']:.1f} hinged per motion (mean)")
+                     f"touchable, {motions['neighbours_mean']:.1f} neighbours they can push, "
+                     f"{motions['hinged_mean']:.1f} hinged per motion (mean)")
     lines.append(f"the whole trial runs at {100 * report['whole_over_bare']:.0f} % of the bare "
                  "rate of the scene as built (goal 60 % of that bare rate)")
     return "\n".join(lines)

@@ -73,6 +73,47 @@ def leaves_along(model: mujoco.MjModel, data: mujoco.MjData, leaves: LeafRegistr
     return touch[np.argsort(np.linalg.norm(centres[touch] - end, axis=1), kind="stable")]
 
 
+def leaves_near(model: mujoco.MjModel, data: mujoco.MjData, leaves: LeafRegistry,
+                around: np.ndarray, margin: float = MARGIN) -> np.ndarray:
+    """Attached leaves a leaf of `around` can touch when it is pushed by up to `margin`.
+
+    The leaves the robot touches move, and what they can touch in turn must collide with them:
+    a leaf counts when one of its capsules comes within `margin` of one of an `around` leaf's
+    (the same capsules and fine pass as `leaves_along`, with the other leaf's capsules in place
+    of the robot's shapes).
+
+    Returns:
+        Leaf indices not in `around`, nearest to an `around` leaf first.
+    """
+    around = np.asarray(around, dtype=int)
+    if len(around) == 0:
+        return np.zeros(0, dtype=int)
+    ends, radii = leaf_capsules(model, data, leaves)
+    centres, reach = _bounds(ends, radii)
+    apart = np.linalg.norm(centres[:, None] - centres[None, around], axis=-1)  # (N, A)
+    close = apart - reach[:, None] - reach[None, around] < margin + SLACK
+    close[around] = False
+    close[leaves.pool.slot_of_leaf >= 0] = False
+    pair_leaf, pair_other = np.nonzero(close)
+    if len(pair_leaf) == 0:
+        return np.zeros(0, dtype=int)
+    s = np.linspace(0.0, 1.0, POINTS_PER_SEGMENT)
+    a, b = ends[pair_leaf, :, 0], ends[pair_leaf, :, 1]  # (P, 3, 3) this leaf's capsules
+    points = a[:, :, None] + s[None, None, :, None] * (b - a)[:, :, None]  # (P, 3, K, 3)
+    cover = radii[pair_leaf] + 0.5 * np.linalg.norm(b - a, axis=-1) / (POINTS_PER_SEGMENT - 1)
+    other = around[pair_other]
+    gap = np.full(points.shape[:3], np.inf)
+    for c in range(3):  # each capsule of the other leaf
+        seg_a = ends[other, c, 0][:, None, None]
+        seg_b = ends[other, c, 1][:, None, None]
+        gap = np.minimum(gap, _segment_distance(points, seg_a, seg_b) - radii[other, c, None, None])
+    hit = np.any(gap - cover[..., None] < margin, axis=(1, 2))
+    leaf, nearest = pair_leaf[hit], apart[pair_leaf[hit], pair_other[hit]]
+    order = np.argsort(nearest, kind="stable")
+    _, first = np.unique(leaf[order], return_index=True)
+    return leaf[order][np.sort(first)]
+
+
 def leaf_capsules(model: mujoco.MjModel, data: mujoco.MjData,
                   leaves: LeafRegistry) -> tuple[np.ndarray, np.ndarray]:
     """Every leaf's petiole and blade-half capsules in the world now.

@@ -17,7 +17,7 @@ from sim.config import PhysicsConfig
 from sim.leaves import LeafRegistry
 from sim.physics.airflow import Air
 from sim.physics.attempt import AttemptWatch
-from sim.physics.coverage import leaves_along
+from sim.physics.coverage import leaves_along, leaves_near
 from sim.physics.cut import CutDetector
 from sim.physics.ledger import ContactLedger
 from sim.physics.plant import ToolPlant
@@ -37,7 +37,8 @@ class CapturePhysics:
         cut: the cut detector. ledger: the contact impulses. air: drag on the leaves.
         suction: the pneumatic tool's suction (None for the electrical tool).
         wind: the gusts (None when calm). attempt: the current attempt's bookkeeping.
-        last_motion: leaves touchable along the last arm motion and those hinged for it.
+        last_motion: leaves touchable along the last arm motion, the neighbours they can
+            push, and those hinged for it.
         path_geoms: the robot's collision geoms that sweep through the canopy when the arm
             moves: the arm's links, the tool and its camera (`moving_geoms`).
     """
@@ -53,7 +54,8 @@ class CapturePhysics:
     suction: Suction | None = None
     wind: GustField | None = None
     attempt: AttemptWatch = field(init=False)
-    last_motion: dict[str, int] = field(default_factory=lambda: {"touchable": 0, "hinged": 0})
+    last_motion: dict[str, int] = field(
+        default_factory=lambda: {"touchable": 0, "neighbours": 0, "hinged": 0})
     path_geoms: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
@@ -66,7 +68,9 @@ class CapturePhysics:
         Leaves hinged already keep their motion; the others are re-assigned, so every leaf whose
         petiole or blade comes within the coverage margin of the arm's, tool's or camera's true
         shape on the way is dynamic and collides (`sim.physics.coverage.leaves_along` on
-        `path_geoms`), those nearest the motion's end first when there are more than slots.
+        `path_geoms`), those nearest the motion's end first when there are more than slots;
+        after them the leaves those can touch when pushed (`coverage.leaves_near`), so a
+        touched leaf never passes through a static neighbour.
 
         Args:
             qpos_index: (6,) the arm joints' qpos addresses.
@@ -75,10 +79,12 @@ class CapturePhysics:
         Returns:
             The leaves hinged now.
         """
-        touch = leaves_along(self.world.model, self.world.data, self.leaves, qpos_index,
-                             positions, self.path_geoms)
-        hinged = self.leaves.assign(self.world.data, touch)
-        self.last_motion = {"touchable": len(touch), "hinged": len(hinged)}
+        model, data = self.world.model, self.world.data
+        touch = leaves_along(model, data, self.leaves, qpos_index, positions, self.path_geoms)
+        pushed = leaves_near(model, data, self.leaves, touch)
+        hinged = self.leaves.assign(data, np.concatenate([touch, pushed]))
+        self.last_motion = {"touchable": len(touch), "neighbours": len(pushed),
+                            "hinged": len(hinged)}
         return hinged
 
     def commanded_shut(self) -> bool:
