@@ -74,15 +74,11 @@ def leaves_in_reach(config: RetrievalConfig, indices: tuple[int, ...]) -> dict[i
     The tree is grown and placed as the trial's scene does it (`sim.scene.build_scene`), at
     the trial's drawn standoff and yaw, from the robot's start pose; nothing is simulated.
     """
-    from control.robot.mjcf import assemble_robot
-    from sim.scene import _add_world, _robot_at_start  # the robot alone, as the scene has it
+    from sim.robot_start import robot_at_start, site_tree  # the robot alone, as the scene has it
     from sim.tree import TreeSpec, grow_tree
-    from sim.tree.siting import place_tree
 
     scene = config.scene
-    root = assemble_robot(scene.ee, scene.joint5_real_limit)
-    _add_world(root, scene)
-    robot = _robot_at_start(root, scene)
+    robot = robot_at_start(scene)
     radius = robot.reach if scene.dynamic_radius is None else scene.dynamic_radius
     trees: dict[tuple[int, ...], TreeSpec] = {}
     counts: dict[int, int] = {}
@@ -93,8 +89,7 @@ def leaves_in_reach(config: RetrievalConfig, indices: tuple[int, ...]) -> dict[i
             trees[key] = grow_tree(scene.tree_config, spec.tree_streams.rng("tree"))
         tree = trees[key]
         try:
-            T_world_tree = place_tree(tree, robot.T_world_camera, spec.standoff,
-                                      spec.tree_yaw, robot.footprint)
+            T_world_tree = site_tree(tree, robot, spec.standoff, spec.tree_yaw)
         except ValueError:  # no placement: the trial's own build says so when it runs
             counts[index] = 0
             continue

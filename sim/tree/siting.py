@@ -7,6 +7,8 @@ inside the camera's central view cone is `standoff` away along the optical axis.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from control.geometry import rotation_z
@@ -27,7 +29,7 @@ def nearest_visible_depth(p_cam_leaves: np.ndarray) -> float:
 
 def place_tree(
     tree: TreeSpec, T_world_camera: np.ndarray, standoff: float, yaw: float,
-    footprint: np.ndarray,
+    footprint: np.ndarray, clear: Callable[[np.ndarray], bool] | None = None,
 ) -> np.ndarray:
     """Returns T_world_tree putting the canopy `standoff` [m] in front of the camera.
 
@@ -37,9 +39,12 @@ def place_tree(
         standoff: wanted depth of the nearest leaf in view [m].
         yaw: rotation of the tree about its trunk [rad].
         footprint: (2, 2) lower and upper x, y corners of the robot on the ground [m].
+        clear: True for a (4, 4) T_world_tree that leaves the robot free of the wood (None:
+            any); of the trunk distances the one nearest `standoff` that is clear is taken.
 
     Raises:
-        ValueError: when no trunk distance along the view puts a leaf in the camera's view.
+        ValueError: when no trunk distance along the view puts a leaf in the camera's view
+            with the robot clear of the wood.
     """
     view = T_world_camera[:3, 2]
     horizontal = np.array([view[0], view[1], 0.0])
@@ -59,16 +64,19 @@ def place_tree(
             continue
         shifted = centers_world + trunk - p_cam
         errors.append(abs(nearest_visible_depth(shifted @ R_cam) - standoff))
-    best = int(np.argmin(errors))
-    if not np.isfinite(errors[best]):
-        raise ValueError(
-            f"no placement of the tree puts a leaf in the wrist camera's view from "
-            f"{np.round(p_cam, 3).tolist()} looking along {np.round(view, 3).tolist()}"
-        )
-    T = np.eye(4)
-    T[:3, :3] = R
-    T[:3, 3] = origin + SEARCH_DISTANCES[best] * horizontal
-    return T
+    for best in np.argsort(errors, kind="stable"):
+        if not np.isfinite(errors[best]):
+            break
+        T = np.eye(4)
+        T[:3, :3] = R
+        T[:3, 3] = origin + SEARCH_DISTANCES[best] * horizontal
+        if clear is None or clear(T):
+            return T
+    raise ValueError(
+        f"no placement of the tree puts a leaf in the wrist camera's view from "
+        f"{np.round(p_cam, 3).tolist()} looking along {np.round(view, 3).tolist()}"
+        + ("" if clear is None else " with the robot clear of its wood")
+    )
 
 
 def _footprint_distance(p_xy: np.ndarray, footprint: np.ndarray) -> float:
