@@ -304,6 +304,8 @@ def report(config: CaptureCutConfig, rows, plans) -> dict:
         "real_time_factor": round(float(sim_s.sum() / wall_s.sum()), 2),
         "coverage": {"touchable_mean": round(float(np.mean([t["touchable"] for _, t in rows])),
                                              1),
+                     "neighbours_mean": round(float(np.mean([t.get("neighbours", 0)
+                                                             for _, t in rows])), 1),
                      "hinged_mean": round(float(np.mean([t["hinged"] for _, t in rows])), 1),
                      "attempts_with_unhinged_touchable":
                          int(sum(t["touchable"] > t["hinged"] for _, t in rows))},

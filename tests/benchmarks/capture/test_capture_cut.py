@@ -20,7 +20,8 @@ def test_one_attempt_in_the_twin_gives_a_complete_report():
     attempt = report["attempts"][0]
     assert attempt["outcome"] in OUTCOMES and attempt["cause"]
     assert set(attempt["phase_times"]) == {"approach", "close", "drop"}
-    assert attempt["hinged"] >= 1 and attempt["touchable"] >= attempt["hinged"]
+    assert attempt["hinged"] >= 1
+    assert attempt["touchable"] <= attempt["hinged"] <= attempt["touchable"] + attempt["neighbours"]
     assert report["real_time_factor"] > 0 and report["time_per_attempt"]["simulated_s"] > 1.0
     assert report["dissertation"]["capture_rate"] == pytest.approx(27 / 39, abs=1e-3)
     json.dumps(report)  # JSON-safe

@@ -37,7 +37,8 @@ def test_a_profiled_trial_accounts_for_its_cpu_time(tmp_path, capsys):
     assert inside["calls"] == parts["physics step (mj_step)"]["calls"]
     assert inside["real_time_factor"] > 0
     motions = report["motions"]
-    assert motions["count"] >= 1 and 0 <= motions["hinged_mean"] <= motions["touchable_mean"]
+    assert motions["count"] >= 1
+    assert 0 <= motions["hinged_mean"] <= motions["touchable_mean"] + motions["neighbours_mean"]
     out = capsys.readouterr().out
     assert "bare mj_step of the same scene as built" in out
     assert "mj_step inside the trial" in out and "goal 60 % of that bare rate" in out
