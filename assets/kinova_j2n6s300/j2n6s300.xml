@@ -105,8 +105,13 @@
          by minimising, with both end-effectors, the camera's distance from (0.62, 0, 1.0) m in the
          Husky frame, its view from +x and its image from upright, keeping joints 2-3 at least
          0.35 rad inside their limits and the robot free of self-contact.
-       field_right: as survey for the camera at (0.42, -0.5, 0.9) m looking along -y, the robot's
-         right-hand side (the seed's field pose: the camera sees the canopy as the robot drives a row).
+       field_right: survey with joint_1 turned a quarter turn (+pi/2) toward the robot's right-hand
+         side, the seed's field pose ("the robot arm is initialized turned toward the right-hand side of
+         the mobile base", Section 3.4.2): the camera at the survey pose's height and distance from the
+         arm base, looking along -y over the Husky's right side. The arm holds the tool as it does at
+         the tree indoors, so the leaves the camera sees 0.2-0.5 m away lie in the arm's workspace as
+         they do there (an earlier pose reached the camera 0.54 m out to the side, leaving the leaves
+         it saw 1.2-1.3 m from the arm base, beyond the workspace for all but a few).
        stow: folded over the base for driving: joints 1 and 6 as at home, the upper arm leaning back,
          the forearm folded onto it (joint_3 0.27 rad off its limit), the wrist tucked in; the lowest
          profile of an 8 000-sample search over joints 2-5 (largest horizontal radius of the robot's
@@ -116,8 +121,8 @@
          ctrl="4.8046852 2.92482 1.002 4.2031852 1.4458 1.3233"/>
     <key name="survey" qpos="4.1406 1.5196 0.6816 4.342 0.6255 0.7864"
          ctrl="4.1406 1.5196 0.6816 4.342 0.6255 0.7864"/>
-    <key name="field_right" qpos="5.1181 3.6724 0.751 2.2656 2.9794 1.8672"
-         ctrl="5.1181 3.6724 0.751 2.2656 2.9794 1.8672"/>
+    <key name="field_right" qpos="5.7114 1.5196 0.6816 4.342 0.6255 0.7864"
+         ctrl="5.7114 1.5196 0.6816 4.342 0.6255 0.7864"/>
     <key name="stow" qpos="4.8047 3.3752 0.6061 3.7221 5.6615 1.3233"
          ctrl="4.8047 3.3752 0.6061 3.7221 5.6615 1.3233"/>
   </keyframe>
