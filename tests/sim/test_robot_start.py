@@ -67,7 +67,7 @@ def test_the_field_bench_trial_starts_with_the_robot_free_of_the_tree():
 
 
 def test_the_field_pose_is_the_survey_pose_turned_to_the_robots_right():
-    """The seed's field pose: the arm turned toward the right-hand side, the tool held as indoors."""
+    """The seed's field pose: the arm turned toward the right-hand side, the tool as indoors."""
     survey = robot_at_start(SceneConfig(setting="indoor", ee="pneumatic"))
     field = robot_at_start(SceneConfig(setting="field", ee="pneumatic"))
     camera_survey = survey.T_world_camera[:3, 3] - survey.p_world_base
