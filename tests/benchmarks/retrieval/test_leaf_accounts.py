@@ -1,6 +1,6 @@
 """One account of every leaf, over a whole seeded trial: the table's counts are the world's.
 
-A small twin (424 x 240 camera, the six nearest candidates queued, seed 1) whose trial cuts
+A small twin (424 x 240 camera, the six nearest candidates queued, seed 2) whose trial cuts
 targets and one neighbour besides: every leaf the twin's registry reports severed is in
 exactly one count (a target's cut or collateral), no outcome contradicts the leaf's fate, and
 the leaves the suction sees in the chamber are severed ones.
@@ -34,7 +34,7 @@ class _World(Observer):
 @pytest.fixture(scope="module")
 def trial(tmp_path_factory):
     # approach "paper": every workspace candidate attempted, so the trial reaches its leaves
-    path = small_preset(tmp_path_factory.mktemp("preset"), "accounts", seed=1, max_queue=6,
+    path = small_preset(tmp_path_factory.mktemp("preset"), "accounts", seed=2, max_queue=6,
                         approach="paper")
     config = small_config(path)
     world = _World()
