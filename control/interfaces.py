@@ -99,12 +99,17 @@ class FollowResult:
         final_positions: (6,) joint angles at the end [rad].
         reason: empty on success, otherwise why the motion ended early; a contact fault
             starts with `ARM_CONTACT`.
+        contact_force: (3,) with a contact fault, the force the contact put on the tool when
+            the arm stopped, in the arm's base frame [N] (it points away from what the tool
+            touched: the way out of it); None when the driver has no estimate of it, or the
+            motion did not end on contact.
     """
 
     completed: bool
     max_tracking_error: float
     final_positions: np.ndarray
     reason: str = ""
+    contact_force: np.ndarray | None = None
 
     @property
     def contact_fault(self) -> bool:

@@ -5,6 +5,10 @@ Trajectories are streamed, not sent whole: every control period the driver sends
 out of path within a horizon and holds. Losing the link (or the joint states going stale)
 mid-trajectory ends `follow` at once; the driver then waits for roslibpy's reconnection and
 calls the driver's stop service. Kinematics are Pinocchio's on the shared MJCF.
+
+This driver reads no estimate of the force at the tool (the joint-state stream it subscribes to
+carries none) and does not watch for contact, so its results carry no
+`FollowResult.contact_force` (None): the sequencer then backs out without an escape.
 """
 
 from __future__ import annotations

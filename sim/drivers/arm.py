@@ -8,7 +8,9 @@ when the external torques or the force at the tool they imply pass the threshold
 stops where it is, holds there for `CONTACT_HOLD` while the contact relaxes (the servos stop
 pushing, so the contact's own spring pushes the arm back off it), and `follow` reports a
 contact fault, a `FollowResult` whose reason starts with `control.interfaces.ARM_CONTACT`
-('arm_contact: 23.4 N at the tool (limit 20.0 N)').
+('arm_contact: 23.4 N at the tool (limit 20.0 N)'), with the monitor's estimate of the force
+on the tool at the stop in the arm's base frame (`FollowResult.contact_force`), the direction
+a force-sensing arm gets free along.
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ class SimArm:
                  start_tolerance: float = 0.05,
                  before_motion: Callable[[np.ndarray, np.ndarray], object] | None = None,
                  contact_force: float | None = None, contact_site: str = "arm/ee/opening",
-                 ) -> None:
+                 base_body: str | None = None) -> None:
         """Binds to the arm's joints and actuators by name.
 
         Args:
@@ -56,6 +58,8 @@ class SimArm:
                 (`DriverConfig.contact_force`); None: no monitor, the arm pushes to its torque
                 limits.
             contact_site: the site where the tool force is estimated (the tool's opening).
+            base_body: the arm's base, whose frame a contact fault's force is given in (None:
+                the body the first joint is mounted on).
         """
         self.world = world
         model, self.model, self.data = world.model, world.model, world.data
@@ -74,6 +78,9 @@ class SimArm:
         self.contact = None if contact_force is None else ContactMonitor(
             model, self.dof_index, contact_site, contact_force,
             model.actuator_forcerange[actuators, 1])
+        first = int(model.jnt_bodyid[joints[0].id])
+        self._base_body = (int(model.body_parentid[first]) if base_body is None
+                           else model.body(base_body).id)
         self._stopped = False
         self._velocity_target: np.ndarray | None = None
 
@@ -121,13 +128,21 @@ class SimArm:
             data.ctrl[ctrl] = ctrl_ref[k]
             step()
             measured[k] = data.qpos[qpos]
-            fault = "" if monitor is None else monitor.fault(monitor.read(data), start)
+            if monitor is None:
+                continue
+            reading = monitor.read(data)
+            fault = monitor.fault(reading, start)
             if fault:
                 self.stop()
                 self.world.sleep(CONTACT_HOLD)
                 return FollowResult(False, _worst(measured[: k + 1], q_ref),
-                                    self.joint_positions(), fault)
+                                    self.joint_positions(), fault, self._in_base(reading.force))
         return FollowResult(True, _worst(measured, q_ref), self.joint_positions())
+
+    def _in_base(self, force_world: np.ndarray) -> np.ndarray:
+        """(3,) a world-frame force [N] in the arm's base frame."""
+        R_world_base = self.data.xmat[self._base_body].reshape(3, 3)
+        return R_world_base.T @ force_world
 
     def _blend_from_held(self, ctrl_ref: np.ndarray) -> None:
         """Shifts the first `BLEND_TIME` of commands (T, 6) so they start at the held target.

@@ -134,3 +134,19 @@ def test_a_motion_starts_from_the_target_the_servos_hold():
     arm.world.add_hook(before=lambda w: first or first.append(w.data.ctrl[arm.ctrl_index].copy()))
     assert arm.follow(_swing(arm, arm.joint_positions(), q0)).completed
     assert float(np.max(np.abs(first[0] - held))) < 0.1 * gap
+
+
+def test_the_contact_fault_reports_the_force_on_the_tool_pointing_away_from_the_wood():
+    arm, _ = _arm(LIMIT)
+    q0 = arm.joint_positions()
+    result = arm.follow(_swing(arm, q0, q0 + SWING))
+    assert result.contact_fault and result.contact_force is not None
+    model, data = arm.model, arm.data
+    base = model.body_parentid[model.jnt_bodyid[model.joint(JOINTS[0]).id]]
+    force_world = data.xmat[base].reshape(3, 3) @ result.contact_force  # base frame -> world
+    assert np.linalg.norm(force_world) > LIMIT  # the force that stopped it, not the relaxed one
+    wood = data.geom_xpos[model.geom("wood").id]
+    tool = data.geom_xpos[model.geom("link_6_collision").id]
+    away = (tool - wood) / np.linalg.norm(tool - wood)
+    assert force_world @ away > 0.5 * np.linalg.norm(force_world)  # away from the block
+    assert arm.follow(_swing(arm, arm.joint_positions(), q0)).contact_force is None
