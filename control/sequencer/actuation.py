@@ -10,6 +10,10 @@ backwards as usual. A backing-out motion
 where it stopped, along the same path, at most `contact_retries` times: a contact that a
 stopped, yielding arm cannot back out of is left by the planner's way home (around the
 wood it knows), itself tried as often; only when that fails too does the operator have to help.
+Before each try again the tool gets free the way a force-sensing arm does: where the driver
+measured the contact's force on the tool (`FollowResult.contact_force`), the opening first moves
+`escape_distance` along it, away from what it touches (a wedged tool pressed from several sides
+is pushed where their net force points); each escape is recorded in the leaf's `escapes`.
 """
 
 from __future__ import annotations
@@ -50,14 +54,16 @@ class LeafMotion:
         observers: told of every motion.
         stopping: returns True once an operator stop has been given.
         contact_retries: tries again of a backing-out motion that meets contact.
+        escape_distance: how far the opening moves along the contact's force before a try
+            again [m]; 0: no escape.
     """
 
     def __init__(self, arm: Arm, clock: Clock, planner: ApproachPlanner,
                  observers: list[Observer], stopping: Callable[[], bool],
-                 contact_retries: int = 2) -> None:
+                 contact_retries: int = 2, escape_distance: float = 0.0) -> None:
         self.arm, self.clock, self.planner = arm, clock, planner
         self.observers, self.stopping = observers, stopping
-        self.contact_retries = contact_retries
+        self.contact_retries, self.escape_distance = contact_retries, escape_distance
         self.done: list[JointTrajectory] = []
         self.contact: Contact | None = None  # a stopped forward motion not yet backed out of
         self.lost = False  # the arm left the plan backing out: the way home is planned anew
@@ -81,22 +87,61 @@ class LeafMotion:
         """Follows a backing-out motion; met contact, goes on from where it stopped (bounded).
 
         Each contact fault is tried again along the same path from where the arm stopped, at
-        most `contact_retries` times, the motion's start contact allowed (the driver's rule);
-        the last result says how many contacts it met. None when an operator stop ended it.
+        most `contact_retries` times, the motion's start contact allowed (the driver's rule),
+        each try after an escape along the contact's force where the driver measured it; the
+        last result says how many contacts it met and how many escapes moved the tool. None
+        when an operator stop ended it.
         """
         result = self.follow(leaf, phase, trajectory)
-        contacts = 0
+        contacts = tried = escaped = 0
         while result is not None and result.contact_fault:
             contacts += 1
+            if contacts <= self.contact_retries and self.can_escape(result):
+                moved = self.escape(leaf, phase, result)
+                if moved is None:
+                    return None
+                tried, escaped = tried + 1, escaped + moved
             rest = motions.along(self.planner, trajectory, self.arm.joint_positions(),
                                  backwards=False, slow=slow)
             if rest is None:  # stopped at the path's end: it arrived
                 return FollowResult(True, result.max_tracking_error, self.arm.joint_positions())
             if contacts > self.contact_retries:
+                escapes = (f", {escaped} of {tried} escapes along its force moved the tool"
+                           if tried else "")
                 return FollowResult(False, result.max_tracking_error, result.final_positions,
-                                    f"{result.reason}; met contact {contacts} times")
+                                    f"{result.reason}; met contact {contacts} times{escapes}",
+                                    result.contact_force)
             result = self.follow(leaf, phase, rest)
         return result
+
+    def can_escape(self, stopped: FollowResult) -> bool:
+        """Whether the driver measured the contact's force and escapes are on."""
+        return stopped.contact_force is not None and self.escape_distance > 0
+
+    def escape(self, leaf: LeafAttempt | None, phase: str,
+                stopped: FollowResult) -> bool | None:
+        """Moves the opening `escape_distance` along the contact's force; whether it moved.
+
+        Recorded in `leaf.escapes`; None when an operator stop ended it.
+        """
+        force = stopped.contact_force
+        assert force is not None
+        newtons = float(np.linalg.norm(force))
+        note = f"{phase}: {newtons:.1f} N"
+        path = motions.escape(self.planner, self.arm.joint_positions(), force,
+                              self.escape_distance)
+        if path is None:
+            result: FollowResult | None = None
+            note += ": no straight line along the force"
+        else:
+            result = self.follow(leaf, "escape", path)
+            if result is None:
+                return None
+            note += (f": moved {self.escape_distance * 1e3:.0f} mm along it" if result.completed
+                     else f": stopped ({result.reason})")
+        if leaf is not None:
+            leaf.escapes.append(note)
+        return result is not None and result.completed
 
     def stopped_by_contact(self, phase: str, trajectory: JointTrajectory,
                            result: FollowResult) -> None:

@@ -180,6 +180,11 @@ class SequencerConfig:
         contact_retries: a backing-out motion (out of a contact, the retreat, the return, a way
             home) that the arm stops on contact again is tried again from where it stopped this
             many times; one more contact ends the run in FAULT (the arm cannot get free alone).
+        escape_distance: before each of those tries the opening moves this far along the
+            force the contact put on the tool, where the arm's driver measures it [m]; 0: no
+            escape. 15 mm: one IK step of the planner's straight approach
+            (`PlanConfig.approach_step`), ten times the deepest penetration of the twin's
+            contacts on a tool wedged on a twig (1.4 mm, seed 0's indoor pneumatic trial 1).
         targets: which leaves a method that holds its targets queues, and how it finds them
             again in a new capture.
         servo: how the 'servo' method servos the straight approach.
@@ -197,6 +202,7 @@ class SequencerConfig:
     rearm_after_fault: bool = True
     min_valid_pixels: int = 1000
     contact_retries: int = 2
+    escape_distance: float = 0.015
     targets: TargetConfig = field(default_factory=TargetConfig)
     servo: ServoConfig = field(default_factory=ServoConfig)
 
@@ -206,6 +212,9 @@ class SequencerConfig:
             value = getattr(self, name)
             if int(value) != value or value < 0:
                 raise ValueError(f"SequencerConfig.{name} must be an integer >= 0, got {value}")
+        if not (math.isfinite(self.escape_distance) and 0 <= self.escape_distance <= 0.1):
+            raise ValueError("SequencerConfig.escape_distance must be within 0 to 0.1 m, got "
+                             f"{self.escape_distance}")
         for name in ("ready_timeout", "cut_timeout", "poll_interval"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):

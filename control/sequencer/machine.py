@@ -9,6 +9,7 @@ the next state and why; every change is logged. A failed step goes to a defined 
 -> the arm backs out and returns, then RECOVERING; a motion the arm stopped on contact
 (`arm_contact`) -> the arm backs out along the approach line it came and returns (from a
 transit: the way home), and the next leaf is planned from a new capture; a backing-out motion
+that meets contact -> tried again after an escape along the contact's measured force, one
 that keeps meeting contact -> the way home, else FAULT; another failed motion -> the way
 home, else FAULT; a link error -> the drivers are stopped and FAULT. It never sees ground truth.
 """
@@ -81,7 +82,7 @@ class Sequencer:
         self.disturbed = False  # the arm moved through the canopy since the last capture
         self._stopping = False
         self.motion = LeafMotion(arm, clock, planner, self.observers, lambda: self._stopping,
-                                 self.config.contact_retries)
+                                 self.config.contact_retries, self.config.escape_distance)
         self.seeing = Seeing(self)
         self.operator.on_stop(self._halt_drivers)
         self._handlers: dict[State, Callable[[], Step]] = {

@@ -6,7 +6,9 @@ same checked configurations. A motion the arm stopped part-way (it felt contact)
 of along the path it came (`along`): from where the arm stands to the path's nearest waypoint,
 then the path's waypoints back to its start, timed anew to start and end at rest. From anywhere
 else (after a failed motion) the way back is the planner's transit to the start pose, checked
-against the planner's obstacles (the robot, the ground and a capture's wood).
+against the planner's obstacles (the robot, the ground and a capture's wood). A way out that
+meets contact first gets free along the force the contact put on the tool (`escape`): a short
+straight move of the opening, the straight approach's IK line and speed cap.
 """
 
 from __future__ import annotations
@@ -140,6 +142,36 @@ def path_to_pose(planner: ApproachPlanner, q_now: np.ndarray,
     if not transit.converged:
         return None
     return planner.transit.timed(transit)
+
+
+def escape(planner: ApproachPlanner, q_now: np.ndarray, force_base: np.ndarray,
+           distance: float) -> JointTrajectory | None:
+    """The opening moved `distance` [m] along `force_base` (3,) [N], its orientation kept.
+
+    The force is what the contact put on the tool, arm's base frame: it points away from what
+    the tool touched. The move is planned as the straight approach is (`LineFollower`, IK
+    targets on the segment, timed under `approach_speed`), without a clearance check: the tool
+    touches what it leaves, and the planner's wood would flag it. None when there is no
+    direction (no force) or the line cannot be followed (a joint limit, a singularity).
+    """
+    force_base = np.asarray(force_base, dtype=float)
+    magnitude = float(np.linalg.norm(force_base))
+    if not (magnitude > 0 and np.isfinite(magnitude)) or not distance > 0:
+        return None
+    q_now = np.asarray(q_now, dtype=float)
+    ik, cfg, spec = planner.ik, planner.config, planner.spec
+    ik.configuration.update(q_now)
+    T_from = site_pose(ik.configuration.data, spec.opening_id)
+    T_to = T_from.copy()
+    T_to[:3, 3] += force_base / magnitude * distance
+    ik.posture_task.set_target(q_now)
+    line = planner.line.follow(q_now, T_from, T_to)
+    if not line.converged:
+        return None
+    timed = time_parameterize(np.array(line.path), spec.v_max, spec.a_max, cfg.control_dt,
+                              s=np.array(line.arc), s_dot_max=cfg.approach_speed,
+                              grid_step=0.002)
+    return timed if is_motion(timed) else None
 
 
 def _slice(trajectory: JointTrajectory, start: int, stop: int) -> JointTrajectory:

@@ -26,7 +26,7 @@ class Observer:
 
     def on_motion(self, attempt: LeafAttempt | None, phase: str, trajectory: JointTrajectory,
                   result: FollowResult) -> None:
-        """A motion ended: phase 'start', 'offset', 'approach', 'retreat' or 'return'."""
+        """A motion ended: 'start', 'offset', 'approach', 'retreat', 'return' or 'escape'."""
 
     def on_cut(self, attempt: LeafAttempt, status: EndEffectorStatus) -> None:
         """The cut command ended (completed, refused or faulted: see `attempt.outcome`)."""

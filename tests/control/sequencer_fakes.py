@@ -175,6 +175,64 @@ class FakeArm:
         return FollowResult(True, 0.001, self.q.copy())
 
 
+class WedgeArm(FakeArm):
+    """A tool wedged on a twig: from the follow `wedge` picks, contact with a measured force.
+
+    The follow `wedge` returns True for (given its number) stops half-way on contact, as
+    `FakeArm`'s do; from then on the tool is wedged: every follow stops where it starts with a
+    contact fault that reports `force_base` (3,) [N], the twig's push on the tool in the base
+    frame, until a follow's first `free_after` [m] of the opening's way go along that force
+    (within `FREE_CONE` of it): the tool slips off the twig that way, and only that way. The
+    opening's positions come from the planner's model.
+    """
+
+    FREE_CONE = np.radians(30.0)
+
+    def __init__(self, clock: FakeClock, q0: np.ndarray, planner, force_base: np.ndarray,
+                 free_after: float = 0.01) -> None:
+        super().__init__(clock, q0)
+        self.planner, self.free_after = planner, free_after
+        self.force_base = np.asarray(force_base, dtype=float)
+        self.wedge: Callable[[int], bool] = lambda index: False
+        self.wedged = False
+        self.escapes: list[int] = []  # the follows that moved the opening free
+        self._data = mujoco.MjData(planner.model)
+
+    def opening(self, q: np.ndarray) -> np.ndarray:
+        """(3,) the opening's position at joint angles q, base frame [m]."""
+        self._data.qpos[:] = q
+        mujoco.mj_kinematics(self.planner.model, self._data)
+        return site_pose(self._data, self.planner.spec.opening_id)[:3, 3]
+
+    def follow(self, trajectory: JointTrajectory) -> FollowResult:
+        if not self.wedged:
+            self.contact = self.wedge
+            result = super().follow(trajectory)
+            self.wedged = result.contact_fault
+            return result
+        self.follows.append(trajectory)
+        self.gaps.append(float(np.max(np.abs(trajectory.positions[0] - self.q))))
+        if not self._frees(trajectory.positions):
+            self.clock.sleep(0.1)
+            return FollowResult(False, 0.001, self.q.copy(), CONTACT, self.force_base.copy())
+        self.wedged = False
+        self.escapes.append(len(self.follows))
+        self.clock.sleep(trajectory.duration)
+        self.q = trajectory.positions[-1].copy()
+        return FollowResult(True, 0.001, self.q.copy())
+
+    def _frees(self, positions: np.ndarray) -> bool:
+        """Whether the opening's first `free_after` along `positions` (T, 6) go the push's way."""
+        p0 = self.opening(positions[0])
+        for q in positions[1:]:
+            move = self.opening(q) - p0
+            distance = float(np.linalg.norm(move))
+            if distance >= self.free_after:
+                push = self.force_base / np.linalg.norm(self.force_base)
+                return float(move @ push) >= np.cos(self.FREE_CONE) * distance
+        return False
+
+
 class FakeEndEffector:
     """A cutter: armed -> ready; a cut strokes for `stroke` s, then resets for `reset` s.
 
