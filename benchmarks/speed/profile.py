@@ -125,11 +125,11 @@ def tallied_motions(tally: list[dict[str, int]]) -> Iterator[None]:
         finally:
             tally.append(dict(self.last_motion))
 
-    CapturePhysics.hinge_along = tallied
+    CapturePhysics.hinge_along = tallied  # type: ignore[method-assign]
     try:
         yield
     finally:
-        CapturePhysics.hinge_along = original
+        CapturePhysics.hinge_along = original  # type: ignore[method-assign]
 
 
 class HookTimer(Observer):
@@ -141,7 +141,8 @@ class HookTimer(Observer):
     """
 
     def __init__(self, timers: Timers) -> None:
-        self.timers, self.built, self.copy_s = timers, None, 0.0
+        self.timers, self.copy_s = timers, 0.0
+        self.built: tuple[mujoco.MjModel, mujoco.MjData] | None = None
 
     def start_trial(self, index: int, scene: Any, planner: Any) -> None:
         """Copies the built scene and wraps every hook of the trial's world."""
@@ -188,13 +189,15 @@ def run(config: RetrievalConfig) -> dict[str, Any]:
     """Profiles `config.bench.trials` trials in this process; returns the shares and rates."""
     from benchmarks.retrieval.trial import run_trial
 
-    timers, rows, motions = Timers(), [], []
+    timers, rows = Timers(), []
+    motions: list[dict[str, int]] = []
     for index in range(config.bench.trials):
         hooks = HookTimer(timers)
         start = time.process_time()
         with timed_components(timers), tallied_motions(motions):
             record = run_trial(config, index, observers=[hooks])
         cpu = time.process_time() - start - hooks.copy_s
+        assert hooks.built is not None  # the rig was built: start_trial ran
         rows.append({"trial": index, "cpu_s": cpu, "sim_time_s": record["sim_time_s"],
                      "state": record["state"], "timestep_s": hooks.built[0].opt.timestep,
                      "bare": bare_rate(*hooks.built),
@@ -203,8 +206,9 @@ def run(config: RetrievalConfig) -> dict[str, Any]:
 
 
 def summarize(timers: Timers, rows: list[dict[str, Any]],
-              motions: list[dict[str, int]] = ()) -> dict[str, Any]:
+              motions: list[dict[str, int]] | None = None) -> dict[str, Any]:
     """The components by CPU time and share, the rates, and the leaves hinged per motion."""
+    motions = motions or []
     cpu = sum(r["cpu_s"] for r in rows)
     sim = sum(r["sim_time_s"] for r in rows)
     components = {name: {"cpu_s": s, "share": s / cpu if cpu else None,

@@ -172,10 +172,10 @@ class ContactLedger:
         """Books the contacts `index` that involve wood or a leaf (their geoms and flags)."""
         local = self.local_forces(index)
         impulse = np.abs(local[:, 0]) * world.timestep
-        on_wood, felt, _, pair, touch, tool, _, _ = bits.any(axis=0).tolist()
-        if on_wood:
+        any_of = np.asarray(bits.any(axis=0))  # (8,) which flags any contact has
+        if any_of[_BY_WOOD]:
             self.robot_on_wood += float(impulse[bits[:, _BY_WOOD]].sum())
-        if felt:
+        if any_of[_BY_FELT]:
             felt = bits[:, _BY_FELT]
             sign = np.where(bits[felt, _BY_SECOND], 1.0, -1.0)  # +1: the robot's geom is second
             frame = world.data.contact.frame[index[felt]].reshape(-1, 3, 3)
@@ -183,17 +183,18 @@ class ContactLedger:
             self._felt(math.sqrt(float(net @ net)))
         else:
             self._felt(0.0)
-        if not (pair or touch):
+        if not (any_of[_BY_PAIR] or any_of[_BY_TOUCH]):
             return
         owner = self.leaves.leaf_of_geom[geoms]
-        if pair:
+        if any_of[_BY_PAIR]:
             pair = bits[:, _BY_PAIR] & (owner[:, 0] != owner[:, 1])
             if pair.any():
                 np.add.at(self.leaf_on_leaf, owner[pair].ravel(), np.repeat(impulse[pair], 2))
-        if touch:
+        if any_of[_BY_TOUCH]:
             touch = bits[:, _BY_TOUCH]
-            leaf, pushed = owner[touch].max(axis=1), impulse[touch]
+            leaf: np.ndarray = owner[touch].max(axis=1)
+            pushed = impulse[touch]
             np.add.at(self.robot_on_leaf, leaf, pushed)
-            if tool:
+            if any_of[_BY_TOOL]:
                 tool = bits[touch, _BY_TOOL]
                 np.add.at(self.tool_on_leaf, leaf[tool], pushed[tool])
