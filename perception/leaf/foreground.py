@@ -78,7 +78,11 @@ class ColorFilter:
             `green_hue[1]`), never above `green_hue[0]` nor below `scene_floor`.
         green_hue: hue range of healthy green leaves [deg, 0-360].
         min_saturation: saturation a leaf colour needs [0-1].
-        min_value: brightness a leaf colour needs [0-1].
+        min_value: brightness a leaf colour needs [0-1]. Leaves in the shade of others are
+            dark but still vivid green: on the twin's indoor views (seed 1, 40 frames) 148 of
+            the 213 missed leaves had their median value at 0.08-0.12 with saturation
+            0.6-0.8, under the former 0.12; at 0.07 and 0.05 the same leaves pass, 0.06 keeps a
+            margin above the sensor's darkest colours (RGB 15 of 255).
         discoloured_hue: hue range of yellow and brown leaf tissue [deg, 0-360] (hues in the
             healthy range excepted), or None where discoloured tissue is not told apart.
         red_hue: (from, to) hues of healthy red-leaved crops [deg], wrapping through 0 (e.g.
@@ -91,7 +95,7 @@ class ColorFilter:
     method: str = "scene"
     green_hue: tuple[float, float] = (68.0, 170.0)
     min_saturation: float = 0.25
-    min_value: float = 0.12
+    min_value: float = 0.06
     discoloured_hue: tuple[float, float] | None = (10.0, 68.0)
     red_hue: tuple[float, float] | None = None
     red_min_saturation: float = 0.4

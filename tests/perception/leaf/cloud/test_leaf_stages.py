@@ -53,6 +53,13 @@ def test_hsv_classes_follow_the_twin_colours():
     np.testing.assert_array_equal(image_green[0], green)  # images and point lists alike
 
 
+def test_shaded_leaves_stay_green_and_dark_grey_does_not():
+    # The twin's leaves in the shade of others: value 0.08-0.12, saturation 0.6-0.8.
+    rgb = np.array([[9, 22, 7], [12, 28, 10], [20, 21, 19], [4, 6, 2]], np.uint8)
+    green, _ = color_classes(rgb, ColorFilter())
+    np.testing.assert_array_equal(green, [True, True, False, False])
+
+
 def test_radius_graph_matches_brute_force():
     rng = np.random.default_rng(0)
     pts = rng.uniform(0, 0.05, (300, 3))
