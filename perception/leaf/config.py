@@ -94,6 +94,8 @@ class DetectorConfig:
             leaves with petioles; `blades/petiole.py`).
         cut_margin: the planner's cut past the blade base along the petiole, where a
             detection's `stem_point` lies [m].
+        rejoin: join the fragments of a leaf that a nearer one crosses into one blade
+            (`blades/fragments.py`).
         partial: judge whether each blade is a fragment of a partly hidden leaf
             (`blades/partial.py`).
         normal_sign: "camera" turns the normal toward the camera; "fold" picks the side the blade
@@ -136,6 +138,7 @@ class DetectorConfig:
     petiole_length: float = 0.012
     petioles: bool = True
     cut_margin: float = 0.010
+    rejoin: bool = True
     partial: bool = True
     normal_sign: str = "fold"
 

@@ -1,7 +1,8 @@
 """The point-cloud leaf detector, in the fast order.
 
 Cut by distance, voxels, colour, one neighbour search, outliers, DBSCAN, blade fits, whorl
-splitting (every merged cluster of the frame at once), leaf filters, nearest first.
+splitting (every merged cluster of the frame at once), leaf filters, fragments of one leaf
+rejoined, petioles, partial leaves, confidence, nearest first.
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from perception.leaf.blades.confidence import with_confidence
-from perception.leaf.blades.partial import mark_partial
+from perception.leaf.blades.fragments import rejoin_fragments
+from perception.leaf.blades.partial import ZBuffer, mark_partial
 from perception.leaf.blades.petiole import attach_petioles
 from perception.leaf.cloud.clusters import cluster_leaves
 from perception.leaf.cloud.segment import dbscan
@@ -105,6 +107,10 @@ def detect_leaves_traced(
     wood = cKDTree(off_color) if len(off_color) else None
     leaves = cluster_leaves(pts, graph, labels, off_color, wood, config, trace.capped)
     trace.lap("fit", len(leaves))
+    if config.rejoin and config.splitter == "whorl" and len(leaves) > 1:
+        zbuffer = ZBuffer.of(scene, _cell(scene, trace.settings["voxel_m"]))
+        leaves = rejoin_fragments(leaves, zbuffer, config, wood)
+        trace.lap("rejoin", len(leaves))
     # Without colour the twigs are among the points, and a twig is no petiole.
     if config.petioles and config.splitter == "whorl" and rgb is not None and config.use_color:
         leaves = attach_petioles(leaves, leafy, config.cut_margin)
