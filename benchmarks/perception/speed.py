@@ -24,8 +24,8 @@ import numpy as np
 from perception.leaf import DetectorConfig, Trace, detect_leaves_traced
 from perception.leaf.paper.published import detect_leaves_published
 
-STAGES = ("cut", "voxel", "color", "neighbours", "outliers", "dbscan", "fit", "petiole", "partial",
-          "sort")
+STAGES = ("cut", "voxel", "color", "neighbours", "outliers", "dbscan", "fit", "rejoin", "petiole",
+          "partial", "sort")
 DISSERTATION_SECONDS = 5.6  # mean per cloud on an i7-10710U
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 

@@ -107,9 +107,10 @@ def detect_leaves_traced(
     wood = cKDTree(off_color) if len(off_color) else None
     leaves = cluster_leaves(pts, graph, labels, off_color, wood, config, trace.capped)
     trace.lap("fit", len(leaves))
-    if config.rejoin and config.splitter == "whorl" and len(leaves) > 1:
-        zbuffer = ZBuffer.of(scene, _cell(scene, trace.settings["voxel_m"]))
-        leaves = rejoin_fragments(leaves, zbuffer, config, wood)
+    if config.rejoin and config.splitter == "whorl":
+        if len(leaves) > 1:
+            zbuffer = ZBuffer.of(scene, _cell(scene, trace.settings["voxel_m"]))
+            leaves = rejoin_fragments(leaves, zbuffer, config, wood)
         trace.lap("rejoin", len(leaves))
     # Without colour the twigs are among the points, and a twig is no petiole.
     if config.petioles and config.splitter == "whorl" and rgb is not None and config.use_color:

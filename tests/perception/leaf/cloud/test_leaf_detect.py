@@ -79,7 +79,7 @@ def test_trace_records_every_stage_in_order():
     _, frame = lc.scattered_frame(0)
     trace = detect_leaves_traced(frame.points, frame.colors)
     assert list(trace.seconds) == ["cut", "voxel", "color", "neighbours", "outliers", "dbscan",
-                                   "fit", "petiole", "partial", "sort"]
+                                   "fit", "rejoin", "petiole", "partial", "sort"]
     assert trace.counts["petiole"] <= trace.counts["fit"]  # blades whose petiole was found
     assert trace.counts["cut"] < len(frame.points)  # the wall is cut first
     assert trace.counts["voxel"] < trace.counts["cut"]
