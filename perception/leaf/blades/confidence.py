@@ -22,8 +22,9 @@ FEATURES = ("bias", "score", "petiole", "partial", "occluded_share", "log_length
             "log_points", "split", "hidden_share")
 
 # Fitted by `leaftwin perceive-eval --setting indoor --frames 40 --seed 1 --calibrate` on its
-# 4132 detections (45.1 % usable; the benchmark's seed 0 views are others).
-WEIGHTS = np.array([-9.081, 2.007, 0.939, -0.333, -0.418, -1.147, 1.484, -0.513, -1.865])
+# 4385 detections (47.6 % usable; the benchmark's seed 0 views are others), after shaded leaves
+# passed the colour filter and fragments of one leaf were joined.
+WEIGHTS = np.array([-8.209, 2.013, 0.933, -0.427, -0.153, -1.007, 1.324, -0.456, -1.188])
 
 
 def feature_rows(detections: list[LeafDetection], prior: LeafPrior) -> np.ndarray:
