@@ -16,7 +16,11 @@ DISSERTATION = {
     "std": {"dx": 7.46, "dy": 5.46, "dz": 6.69, "orientation": 15.5},
 }
 CONFIDENT = 0.6  # detections at least this sure of their stem side
-SKIP_BELOW = 0.7  # targets less confident are skipped (chosen on the calibration views, seed 1)
+# Targets less confident are skipped. Chosen on the calibration views (indoor, 40 frames, seed
+# 1) with the confidence's weights of that seed: the targets' blade-base error p90 was 15.8 mm at
+# 0.7, 12.0 at 0.75 and 8.6 at 0.8 (242, 208, 174 targets); 0.8 is the first step with a margin
+# under the 12 mm the cutter allows.
+SKIP_BELOW = 0.8
 ERROR_KEYS = ("dx", "dy", "dz", "orientation", "midrib", "normal", "stem", "tip", "length",
               "width")
 
