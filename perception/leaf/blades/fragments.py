@@ -57,11 +57,13 @@ def _one_surface(a: LeafDetection, b: LeafDetection) -> bool:
 def fragment_pairs(detections: list[LeafDetection], zbuffer: ZBuffer) -> list[tuple[int, int]]:
     """Pairs (i, j), i < j, that look like fragments of one leaf, shortest gap first."""
     centres = np.array([d.position for d in detections]).reshape(-1, 3)
+    reach = np.array([np.linalg.norm(d.points - d.position, axis=1).max() for d in detections])
     trees: dict[int, cKDTree] = {}
     found = []
     for i, j in cKDTree(centres).query_pairs(MAX_CENTRES, output_type="ndarray"):
         a, b = detections[i], detections[j]
-        if not _one_surface(a, b):
+        near = np.linalg.norm(centres[i] - centres[j]) <= reach[i] + reach[j] + MAX_GAP
+        if not near or not _one_surface(a, b):  # no two points within MAX_GAP, or two surfaces
             continue
         tree = trees.setdefault(int(i), cKDTree(a.points))
         gap, samples = _gap(a, b, tree)
