@@ -23,7 +23,7 @@ from control.sequencer.perceiving import Seen, perceive, valid_pixels
 from control.sequencer.queueing import build_queue
 from control.sequencer.records import CaptureRecord, LeafAttempt
 from control.sequencer.states import Outcome, State
-from control.sequencer.tracking import Found, find_again
+from control.sequencer.tracking import Found, find_again, vanished
 
 if TYPE_CHECKING:
     from control.approach import LeafTarget
@@ -37,6 +37,7 @@ class Seeing:
         self.seq = sequencer
         self.failures = 0  # captures failed in a row
         self.queue_captures = 0  # captures that queued leaves (not those that renewed them)
+        self.obstructed = 0  # captures in a row whose view was blocked
         self.previous: list[LeafTarget] = []  # the last capture's usable leaves
         self.T_opening_camera = np.eye(4)  # the camera on the tool, as the last capture saw
         self.looked: LeafAttempt | None = None  # the last leaf the second look was tried for
@@ -114,6 +115,11 @@ class Seeing:
         found, lost, shift = find_again(queue, self.previous, seen.detections,
                                         frame.T_base_camera, seq.planner, seq.config.targets,
                                         seen.points)
+        gone = vanished(lost, seen.points, frame.T_base_camera, seq.config.targets)
+        if self._blocked(gone, len(queue), shift) and self.obstructed < seq.config.capture_retries:
+            self.obstructed += 1
+            return self._clear_view(gone, len(queue))
+        self.obstructed = 0
         self.previous = [f.target for f in found]
         camera = frame.T_base_camera[:3, 3]
         held = sorted((f for f in found if not f.why),
@@ -136,6 +142,32 @@ class Seeing:
                                f"again ({hows}; the scene shifted "
                                f"{np.linalg.norm(shift) * 1e3:.1f} mm)")
         return State.SELECTING, f"queue of {len(seq.queue)} renewed from capture {record.index}"
+
+    def _blocked(self, gone: int, queued: int, shift: np.ndarray) -> bool:
+        """Whether a capture's view was blocked rather than its leaves gone.
+
+        Leaves an attempt disturbs go one or two at a time and leave part of themselves in
+        view; when at least half the queue (three or more) vanishes at once while the scene
+        as a whole stayed put, something stood between the camera and the tree: most often a
+        retained leaf at the lens, nearer than the camera's minimum depth, where the D435i
+        reports false depths.
+        """
+        still = float(np.linalg.norm(shift)) < self.seq.config.targets.shift_gate
+        return still and gone >= 3 and 2 * gone >= queued
+
+    def _clear_view(self, gone: int, queued: int) -> Step:
+        """Empties the end-effector (what blocks the view is most often a leaf it holds)."""
+        ee = self.seq.end_effector
+        try:
+            status, how = ee.purge(), "purged"
+        except LINK_ERRORS:
+            raise
+        except RuntimeError as error:  # a tool that cannot purge opens instead
+            ee.disarm()
+            status, how = ee.arm(), f"opened ({error})"
+        return State.CAPTURING, (f"view blocked: {gone} of {queued} queued leaves vanished at "
+                                 f"once with the scene still; end-effector {how} "
+                                 f"({status.state.value}), capturing again")
 
     # ---- LOOKING --------------------------------------------------------------------------
 

@@ -25,6 +25,9 @@ from control.sequencer.queueing import UNUSABLE, blade_points, candidate_check, 
 from control.sequencer.records import LeafAttempt
 
 MIN_PAIRS = 3  # fewer mutual pairs than this: no common shift is estimated
+# A queued leaf with less than this share of its points in the new cloud has vanished from the
+# view (a leaf moved, severed or pushed away still leaves part of itself near where it was).
+VANISHED = 0.05
 Lost = tuple[LeafAttempt, str]  # a queued leaf not found again, and why
 
 
@@ -120,6 +123,17 @@ def find_again(queue: Sequence[LeafAttempt], previous: Sequence[LeafTarget],
                                   f"scene's shift of {np.linalg.norm(shift) * 1e3:.1f} mm, nor "
                                   f"in place ({support.last:.0%} of its points)"))
     return found, lost, shift
+
+
+def vanished(lost: Sequence[Lost], cloud: np.ndarray | None, T_base_camera: np.ndarray,
+             config: TargetConfig) -> int:
+    """How many of the `lost` leaves left (almost) none of their points in the new cloud."""
+    support = _Support(cloud, T_base_camera, config)
+    count = 0
+    for attempt, _ in lost:
+        support.holds(attempt.points)
+        count += support.last < VANISHED
+    return count
 
 
 def moved_to(target: LeafTarget, center: np.ndarray) -> LeafTarget:

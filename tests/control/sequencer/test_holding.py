@@ -161,3 +161,41 @@ def test_find_again_names_why_a_leaf_was_lost(wood_planner, planning):
                                     wood_planner, TargetConfig())
     assert found == [] and len(lost) == 2 and np.all(shift == 0.0)
     assert all("not found again within 25 mm" in why for _, why in lost)
+
+
+def four_leaves(planning) -> list[LeafDetection]:
+    """Four resolved leaves side by side (joint 1 turned 0-0.12 rad), nearest first."""
+    model, spec = planning
+    leaves = [sure(detection_of(leaf_at(model, spec, Q_FINAL + np.array([dq, 0, 0, 0, 0, 0]))))
+              for dq in (0.0, 0.04, 0.08, 0.12)]
+    return sorted(leaves, key=lambda d: float(np.linalg.norm(d.position)))
+
+
+def run_tool(planner, planning, captures):
+    """As `run` with the second look, also returning the end-effector."""
+    clock = FakeClock()
+    camera = FakeCamera(clock)
+    arm = FakeArm(clock, planning[1].q_home)
+    ee = FakeEndEffector(clock)
+    sequencer = Sequencer(camera, arm, ee, clock, Scheduled(camera, captures), planner,
+                          SequencerConfig(approach="second_look"), Operator())
+    return sequencer.run(), camera, ee
+
+
+def test_a_blocked_view_is_cleared_and_captured_again(wood_planner, planning):
+    leaves = four_leaves(planning)
+    # after the first cut every queued leaf vanishes at once (a leaf held at the lens), then
+    # the view is clear again
+    result, camera, ee = run_tool(wood_planner, planning, [leaves, [], leaves[1:]])
+    assert "purge" in ee.calls and camera.captures >= 3
+    outcomes = [a.outcome for a in result.attempts]
+    assert Outcome.LOST_ON_RECAPTURE not in outcomes
+    assert outcomes.count(Outcome.CUT_DONE) == 4
+
+
+def test_a_view_that_stays_blocked_drops_the_leaves(wood_planner, planning):
+    leaves = four_leaves(planning)
+    result, camera, ee = run_tool(wood_planner, planning, [leaves, [], []])
+    assert ee.calls.count("purge") == 1  # one clearing (capture_retries), then dropped
+    lost = [a for a in result.attempts if a.outcome is Outcome.LOST_ON_RECAPTURE]
+    assert len(lost) == 3 and result.state is State.DONE
