@@ -17,13 +17,15 @@ import numpy as np
 from control.geometry import site_pose
 from control.interfaces import RGBDFrame
 from control.sequencer import motions
-from control.sequencer.cutter import LINK_ERRORS
+from control.sequencer.cutter import LINK_ERRORS, wait_for
 from control.sequencer.looking import look_pose, refine
 from control.sequencer.perceiving import Seen, perceive, valid_pixels
 from control.sequencer.queueing import build_queue
 from control.sequencer.records import CaptureRecord, LeafAttempt
 from control.sequencer.states import Outcome, State
 from control.sequencer.tracking import Found, find_again, vanished
+
+BLOCKED = 3  # queued leaves vanishing at once that tell a blocked view (see `Seeing._blocked`)
 
 if TYPE_CHECKING:
     from control.approach import LeafTarget
@@ -147,24 +149,32 @@ class Seeing:
         """Whether a capture's view was blocked rather than its leaves gone.
 
         Leaves an attempt disturbs go one or two at a time and leave part of themselves in
-        view; when at least half the queue (three or more) vanishes at once while the scene
-        as a whole stayed put, something stood between the camera and the tree: most often a
-        retained leaf at the lens, nearer than the camera's minimum depth, where the D435i
-        reports false depths.
+        view; when `BLOCKED` or more vanish at once, none of their points left, while the
+        scene as a whole stayed put, something stood between the camera and the tree: most
+        often a retained leaf at the lens, nearer than the camera's minimum depth, where the
+        D435i reports false depths over part of the image.
         """
         still = float(np.linalg.norm(shift)) < self.seq.config.targets.shift_gate
-        return still and gone >= 3 and 2 * gone >= queued
+        return still and gone >= BLOCKED
 
     def _clear_view(self, gone: int, queued: int) -> Step:
-        """Empties the end-effector (what blocks the view is most often a leaf it holds)."""
-        ee = self.seq.end_effector
+        """Empties the end-effector (what blocks the view is most often a leaf it holds).
+
+        The capture is taken again once the tool reports ready: the purge's blast is over.
+        """
+        seq = self.seq
+        ee, cfg = seq.end_effector, seq.config
         try:
-            status, how = ee.purge(), "purged"
+            ee.purge()
+            how = "purged"
         except LINK_ERRORS:
             raise
         except RuntimeError as error:  # a tool that cannot purge opens instead
             ee.disarm()
-            status, how = ee.arm(), f"opened ({error})"
+            ee.arm()
+            how = f"opened ({error})"
+        status, _ = wait_for(ee, seq.clock, lambda s: s.ready, cfg.ready_timeout,
+                             cfg.poll_interval)
         return State.CAPTURING, (f"view blocked: {gone} of {queued} queued leaves vanished at "
                                  f"once with the scene still; end-effector {how} "
                                  f"({status.state.value}), capturing again")
