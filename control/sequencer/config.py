@@ -18,7 +18,9 @@ class Method:
             petiole where the detection has one, and captures again after every attempt so no
             leaf is planned from a cloud older than the last motion through the canopy.
         look: before the offset pose, looks at the leaf again from close range, refines its
-            pose or drops it (`lost_on_second_look`).
+            pose or drops it (`lost_on_second_look`). A leaf whose only fault is an
+            unresolved stem end is queued too, planned only if the close view resolves it
+            (else `unresolved_on_second_look`).
         servo: servos the straight approach on the wrist camera's depth
             (`control.sequencer.servo`).
     """

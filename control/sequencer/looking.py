@@ -6,7 +6,10 @@ on the line along which the capture saw it (that line of sight was clear of wood
 same side of the blade faces the camera), its optical axis on the leaf. The camera's pose on
 the tool (`T_opening_camera`) is measured from a capture, not read from a model: the same runs
 on the robot. A leaf found again there, within `look_match` of where it was queued, takes the
-close-range pose; one not found again is dropped.
+close-range pose; one not found again is dropped. A leaf queued with its stem end unresolved
+(`LeafAttempt.unresolved`) is looked at the same way (the line of sight to its blade centre
+commits to no stem/tip order) and is kept only if the close view resolves it: a target that
+holds (`target_check`) in the workspace; else it is dropped (`unresolved_on_second_look`).
 """
 
 from __future__ import annotations
@@ -46,26 +49,29 @@ def look_pose(target: LeafTarget, camera_at_capture: np.ndarray, T_opening_camer
     return T_camera @ np.linalg.inv(T_opening_camera)
 
 
+UNRESOLVED = "still unresolved on the second look: "  # how the sequencer tells these apart
+
+
 def refine(target: LeafTarget, detections: Sequence[Any], T_base_camera: np.ndarray,
-           planner: ApproachPlanner, config: TargetConfig
+           planner: ApproachPlanner, config: TargetConfig, resolve: bool = False
            ) -> tuple[LeafTarget | None, str, np.ndarray]:
     """The leaf in the close-range capture: (target, '', its blade's points) or (None, why, []).
 
     The detection whose blade centre lies nearest the queued one's, within `look_match`, is the
     leaf; a close view sure of its stem end and size gives the whole pose (its midrib may point
-    either way), an unsure one only moves the queued pose to its blade centre.
+    either way), an unsure one only moves the queued pose to its blade centre. With `resolve`
+    (a leaf queued unresolved, whose pose has no order to keep) an unsure one drops it, its why
+    starting with `UNRESOLVED`.
     """
-    best, best_distance = None, np.inf
-    for detection in detections:
-        center = T_base_camera[:3, :3] @ np.asarray(detection.position) + T_base_camera[:3, 3]
-        distance = float(np.linalg.norm(center - target.center))
-        if distance < best_distance:
-            best, best_distance = detection, distance
+    best, best_distance = nearest(target, detections, T_base_camera)
     if best is None or best_distance > config.look_match:
-        nearest = "no leaf" if best is None else f"the nearest {best_distance * 1e3:.0f} mm away"
+        nearest_is = ("no leaf" if best is None
+                      else f"the nearest {best_distance * 1e3:.0f} mm away")
         return None, (f"not found again within {config.look_match * 1e3:.0f} mm on the second "
-                      f"look ({len(detections)} leaves seen, {nearest})"), np.zeros((0, 3))
-    refined, why = leaf_target(best, T_base_camera, planner, config)
+                      f"look ({len(detections)} leaves seen, {nearest_is})"), np.zeros((0, 3))
+    refined, why = leaf_target(best, T_base_camera, planner, config)  # `target_check` in it
+    if resolve and (refined is None or why.startswith(UNUSABLE)):
+        return None, UNRESOLVED + why.removeprefix(UNUSABLE), np.zeros((0, 3))
     if refined is None or why.startswith(UNUSABLE):  # unsure of its stem end or size: moved
         center = T_base_camera[:3, :3] @ np.asarray(best.position) + T_base_camera[:3, 3]
         refined = moved_to(target, center)
@@ -73,3 +79,15 @@ def refine(target: LeafTarget, detections: Sequence[Any], T_base_camera: np.ndar
     if why:
         return None, f"found again on the second look, but {why}", np.zeros((0, 3))
     return refined, "", blade_points(best, T_base_camera)
+
+
+def nearest(target: LeafTarget, detections: Sequence[Any], T_base_camera: np.ndarray
+            ) -> tuple[Any, float]:
+    """The detection whose blade centre lies nearest the target's, and that distance [m]."""
+    best, best_distance = None, np.inf
+    for detection in detections:
+        center = T_base_camera[:3, :3] @ np.asarray(detection.position) + T_base_camera[:3, 3]
+        distance = float(np.linalg.norm(center - target.center))
+        if distance < best_distance:
+            best, best_distance = detection, distance
+    return best, best_distance

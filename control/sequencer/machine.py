@@ -230,8 +230,11 @@ class Sequencer:
                                      "capture again to find the queued leaves")
         if self.queue:
             self.leaf = self.queue.popleft()
-            return State.PLANNING, (f"leaf {self.leaf.order} of capture {self.leaf.capture} "
-                                    f"sent to actuation ({len(self.queue)} left)")
+            sent = (f"leaf {self.leaf.order} of capture {self.leaf.capture} sent to actuation "
+                    f"({len(self.queue)} left)")
+            if self.leaf.unresolved:  # planned once the second look resolves its stem end
+                return State.LOOKING, f"{sent}; to be resolved at the second look"
+            return State.PLANNING, sent
         done = self.seeing.queue_captures
         if self.config.captures and done >= self.config.captures:
             return State.DONE, f"queue empty after the last capture ({done} of {done})"

@@ -82,6 +82,8 @@ class LeafAttempt:
         points: (M, 3) the blade's points behind its current target, base frame [m] (not
             serialised), by which a method that holds its targets finds it in a new cloud.
         servo: how its servoed approach went (`ServoResult.to_dict`), empty if not servoed.
+        unresolved: why its stem end was unresolved when queued, a leaf to be resolved at the
+            second look before it is planned; '' for a leaf queued resolved.
     """
 
     capture: int
@@ -103,6 +105,7 @@ class LeafAttempt:
     stale: bool = False
     points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
     servo: dict[str, Any] = field(default_factory=dict)
+    unresolved: str = ""
 
     @property
     def viable(self) -> bool:
@@ -120,7 +123,7 @@ class LeafAttempt:
                 "planning_cpu_s": self.planning_cpu_s, "perception_cpu_s": self.perception_cpu_s,
                 "phases": {k: list(v) for k, v in self.phases.items()},
                 "target_capture": self.target_capture, "stale": self.stale,
-                "servo": self.servo}
+                "servo": self.servo, "unresolved": self.unresolved}
 
 
 @dataclass

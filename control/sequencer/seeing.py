@@ -3,11 +3,13 @@
 `Seeing` runs the CAPTURING and LOOKING states for its `Sequencer` (it reads and changes the
 run's queue, planner and records). A capture with an empty queue queues its leaves; one with
 leaves still queued (after an attempt) finds them again and renews their targets. The second
-look brings the camera close to the current leaf, finds it again and re-plans from there.
+look brings the camera close to the current leaf, finds it again and re-plans from there; a
+leaf queued with its stem end unresolved is planned first there, if the close view resolves it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections import deque
 from typing import TYPE_CHECKING
@@ -18,15 +20,15 @@ from control.geometry import site_pose
 from control.interfaces import RGBDFrame
 from control.sequencer import motions
 from control.sequencer.cutter import LINK_ERRORS
-from control.sequencer.looking import look_pose, refine
+from control.sequencer.looking import UNRESOLVED, look_pose, refine
 from control.sequencer.perceiving import Seen, perceive, valid_pixels
-from control.sequencer.queueing import build_queue
+from control.sequencer.queueing import build_queue, either_order_check
 from control.sequencer.records import CaptureRecord, LeafAttempt
 from control.sequencer.states import Outcome, State
 from control.sequencer.tracking import Found, find_again
 
 if TYPE_CHECKING:
-    from control.approach import LeafTarget
+    from control.approach import ApproachPlanner, LeafTarget
     from control.sequencer.machine import Sequencer, Step
 
 
@@ -68,7 +70,7 @@ class Seeing:
             return self._renew(seen, capture_s, start)
         queue = build_queue(seen.detections, frame.T_base_camera, seq.planner,
                             len(seq.captures), seq.config.max_queue,
-                            seq.config.targets if method.hold else None)
+                            seq.config.targets if method.hold else None, method.look)
         self.previous = [a.target for a in queue if a.target is not None]
         self.queue_captures += 1
         return self._queue_leaves(self._record(seen, capture_s, start, queue), queue)
@@ -115,6 +117,7 @@ class Seeing:
                                         frame.T_base_camera, seq.planner, seq.config.targets,
                                         seen.points)
         self.previous = [f.target for f in found]
+        found = [_order_free(f, seq.planner) for f in found]
         camera = frame.T_base_camera[:3, 3]
         held = sorted((f for f in found if not f.why),
                       key=lambda f: float(np.linalg.norm(f.target.center - camera)))
@@ -148,6 +151,11 @@ class Seeing:
         T_look = look_pose(leaf.target, seen_from[:3, 3], self.T_opening_camera,
                            seq.config.targets.look_distance, seen_from[:3, :3])
         path = motions.path_to_pose(seq.planner, seq.arm.joint_positions(), T_look)
+        if path is None and leaf.unresolved:  # the arm has not moved for it
+            leaf.outcome = Outcome.UNRESOLVED_ON_SECOND_LOOK
+            leaf.detail = f"no second look: the look pose has no clear path ({leaf.unresolved})"
+            seq.finish()
+            return State.SELECTING, leaf.detail
         if path is None:
             return State.MOVING_TO_OFFSET, "no second look: the look pose has no clear path"
         result = seq.motion.follow(leaf, "look", path)
@@ -170,7 +178,10 @@ class Seeing:
         leaf.perception_s += seen.perception_s
         leaf.perception_cpu_s += seen.perception_cpu_s
         refined, why, points = refine(leaf.target, seen.detections, frame.T_base_camera,
-                                      seq.planner, seq.config.targets)
+                                      seq.planner, seq.config.targets, bool(leaf.unresolved))
+        if refined is None and why.startswith(UNRESOLVED):
+            leaf.outcome, leaf.detail = Outcome.UNRESOLVED_ON_SECOND_LOOK, why
+            return State.RETURNING, f"dropped: {why}"
         if refined is None:
             return self._lost(why)
         moved = float(np.linalg.norm(refined.center - leaf.target.center))
@@ -178,6 +189,10 @@ class Seeing:
         plan = seq.planner.plan(seq.arm.joint_positions(), refined)
         leaf.planning_s += time.perf_counter() - wall
         leaf.planning_cpu_s += time.process_time() - cpu
+        if leaf.plan is None:  # queued unresolved: planned first from here
+            leaf.plan, leaf.stale = plan, seq.disturbed
+            for observer in seq.observers:
+                observer.on_plan(leaf)
         if not plan.success:
             leaf.outcome = Outcome.NO_PLAN_AFTER_LOOK
             leaf.detail = f"second look: no plan: {plan.reason.value}: {plan.detail}"
@@ -199,6 +214,13 @@ class Seeing:
         ik = self.seq.rig_planner.ik
         ik.configuration.update(q)
         return site_pose(ik.configuration.data, self.seq.rig_planner.spec.opening_id)
+
+
+def _order_free(found: Found, planner: ApproachPlanner) -> Found:
+    """A leaf queued unresolved and moved by an unsure detection keeps either stem/tip order."""
+    if not (found.why and found.attempt.unresolved and found.how == "moved"):
+        return found
+    return dataclasses.replace(found, why=either_order_check(planner, found.target))
 
 
 def _renewed(found: Found, capture: int) -> LeafAttempt:

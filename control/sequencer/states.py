@@ -43,6 +43,7 @@ class Outcome(str, Enum):  # noqa: UP042 (StrEnum needs Python 3.11)
     NO_PLAN = "no_plan"  # a candidate without a collision-free, limit-respecting path
     LOST_ON_RECAPTURE = "lost_on_recapture"  # not found again in the capture after an attempt
     LOST_ON_SECOND_LOOK = "lost_on_second_look"  # not found again from close range
+    UNRESOLVED_ON_SECOND_LOOK = "unresolved_on_second_look"  # its stem end still unsure there
     NO_PLAN_AFTER_LOOK = "no_plan_after_second_look"  # its refined pose has no plan
     SKIPPED = "skipped"  # the operator skipped it
     MOTION_FAILED = "motion_failed"  # the arm did not complete a motion

@@ -14,6 +14,7 @@ from sequencer_fakes import (
     FakeEndEffector,
     Scheduled,
     detection_of,
+    far_detection,
 )
 
 from control.approach import LeafTarget
@@ -21,7 +22,7 @@ from control.approach.build import build_planner
 from control.approach.target import approach_frames
 from control.sequencer import Operator, Outcome, Sequencer, SequencerConfig, State
 from control.sequencer.config import TargetConfig
-from control.sequencer.queueing import build_queue
+from control.sequencer.queueing import build_queue, reversed_order
 from control.sequencer.tracking import find_again, scene_shift
 from perception.leaf.types import LeafDetection
 
@@ -103,6 +104,26 @@ def test_unresolved_fragments_and_partial_views_are_not_queued(wood_planner, pla
     assert all(d.startswith("unusable detection: ") for d in details)
     paper = build_queue([guess, fragment, leaf], np.eye(4), wood_planner, 0)
     assert sum(a.candidate for a in paper) >= 2  # the paper's check is the workspace alone
+
+
+def test_a_method_with_a_second_look_queues_a_leaf_unresolved_alone(wood_planner, planning):
+    leaf = sure(detection_of(leaf_at(*planning, Q_FINAL)))
+    guess, doubtful = dataclasses.replace(leaf, score=0.2), dataclasses.replace(leaf,
+                                                                                 confidence=0.55)
+    small_guess = dataclasses.replace(guess, dimensions=(0.03, 0.02, 0.002))
+    far_guess = dataclasses.replace(far_detection(), score=0.2)
+    held = build_queue([guess, doubtful, small_guess, far_guess], np.eye(4), wood_planner, 0,
+                       targets=TargetConfig(), look=True)
+    assert [a.candidate for a in held] == [True, True, False, False]
+    assert held[0].unresolved == "stem end unresolved (stem/tip score 0.20 < 0.50)"
+    assert held[1].unresolved == "stem end unresolved (confidence 0.55 < 0.70)"
+    assert held[0].detail == "" and held[0].outcome is Outcome.PENDING
+    assert all(a.detail.startswith("unusable detection: stem end unresolved") for a in held[2:])
+    assert held[2].unresolved == held[3].unresolved == ""  # a fragment; outside the workspace
+    flipped = reversed_order(held[0].target)
+    np.testing.assert_allclose(flipped.blade_base, held[0].target.tip)
+    np.testing.assert_allclose(flipped.R[:, 2], held[0].target.R[:, 2])
+    np.testing.assert_allclose(flipped.midrib, -held[0].target.midrib)
 
 
 def test_detections_less_confident_than_the_threshold_are_not_queued(wood_planner, planning):

@@ -87,3 +87,40 @@ def test_a_servo_that_cannot_see_the_leaf_takes_the_planned_line(planner):
     assert attempt.outcome is Outcome.CUT_DONE and arm.speeds == []
     assert "out of sight" in attempt.servo["reason"] and attempt.servo["frames"] == 1
     assert camera.captures == 3  # the capture, the second look, the servo's one frame
+
+
+def unsure(detection: LeafDetection) -> LeafDetection:
+    """The detection with its stem/tip order below the queue's 0.5 (a far view's)."""
+    return dataclasses.replace(detection, score=0.2)
+
+
+def test_an_unresolved_leaf_resolved_at_the_second_look_is_attempted(planner):
+    leaf = sure(detection_of(leaf_at(planner.model, planner.spec, Q_FINAL)))
+    result, camera, _ = run(planner, [[unsure(leaf)], [leaf]])
+    attempt, = result.attempts
+    assert attempt.candidate and attempt.unresolved.startswith("stem end unresolved")
+    assert attempt.outcome is Outcome.CUT_DONE and attempt.viable and camera.captures == 2
+    assert list(attempt.phases)[:3] == ["look", "offset", "approach"]
+    states = [t.target for t in result.transitions]
+    assert State.PLANNING not in states  # planned first from the close view, not the far one
+    assert any("to be resolved at the second look" in t.reason for t in result.transitions)
+
+
+def test_a_leaf_still_unresolved_at_the_second_look_is_dropped(planner):
+    leaf = unsure(sure(detection_of(leaf_at(planner.model, planner.spec, Q_FINAL))))
+    result, camera, arm = run(planner, [[leaf], [leaf]])
+    attempt, = result.attempts
+    assert attempt.outcome is Outcome.UNRESOLVED_ON_SECOND_LOOK and camera.captures == 2
+    assert attempt.detail == ("still unresolved on the second look: stem end unresolved "
+                              "(stem/tip score 0.20 < 0.50)")
+    assert attempt.candidate and not attempt.viable and attempt.plan is None
+    assert list(attempt.phases) == ["look", "return"] and result.state is State.DONE
+    np.testing.assert_allclose(arm.q, viewing_start(planner, leaf), atol=1e-9)
+
+
+def test_the_paper_method_takes_no_second_look_at_an_unresolved_leaf(planner):
+    leaf = unsure(sure(detection_of(leaf_at(planner.model, planner.spec, Q_FINAL))))
+    result, camera, _ = run(planner, [[leaf]], approach="paper")
+    attempt, = result.attempts
+    assert attempt.unresolved == "" and attempt.outcome is Outcome.CUT_DONE
+    assert camera.captures == 1 and "look" not in attempt.phases
