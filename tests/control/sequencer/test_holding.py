@@ -22,7 +22,12 @@ from control.approach.build import build_planner
 from control.approach.target import approach_frames
 from control.sequencer import Operator, Outcome, Sequencer, SequencerConfig, State
 from control.sequencer.config import TargetConfig
-from control.sequencer.queueing import build_queue, reversed_order
+from control.sequencer.queueing import (
+    build_queue,
+    candidate_check,
+    either_order_check,
+    reversed_order,
+)
 from control.sequencer.tracking import find_again, scene_shift
 from perception.leaf.types import LeafDetection
 
@@ -124,6 +129,10 @@ def test_a_method_with_a_second_look_queues_a_leaf_unresolved_alone(wood_planner
     np.testing.assert_allclose(flipped.blade_base, held[0].target.tip)
     np.testing.assert_allclose(flipped.R[:, 2], held[0].target.R[:, 2])
     np.testing.assert_allclose(flipped.midrib, -held[0].target.midrib)
+    assert candidate_check(wood_planner, flipped)  # this order's offset pose is out of reach,
+    assert either_order_check(wood_planner, flipped) == ""  # the other order's is in it
+    far = held[3].target
+    assert either_order_check(wood_planner, far) == candidate_check(wood_planner, far) != ""
 
 
 def test_detections_less_confident_than_the_threshold_are_not_queued(wood_planner, planning):
