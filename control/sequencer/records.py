@@ -84,6 +84,8 @@ class LeafAttempt:
         servo: how its servoed approach went (`ServoResult.to_dict`), empty if not servoed.
         escapes: each escape along a contact's force on the way out (the motion, the force,
             what the move did), in order.
+        unresolved: why its stem end was unresolved when queued, a leaf to be resolved at the
+            second look before it is planned; '' for a leaf queued resolved.
     """
 
     capture: int
@@ -106,6 +108,7 @@ class LeafAttempt:
     points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
     servo: dict[str, Any] = field(default_factory=dict)
     escapes: list[str] = field(default_factory=list)
+    unresolved: str = ""
 
     @property
     def viable(self) -> bool:
@@ -123,7 +126,8 @@ class LeafAttempt:
                 "planning_cpu_s": self.planning_cpu_s, "perception_cpu_s": self.perception_cpu_s,
                 "phases": {k: list(v) for k, v in self.phases.items()},
                 "target_capture": self.target_capture, "stale": self.stale,
-                "servo": self.servo, "escapes": list(self.escapes)}
+                "servo": self.servo, "escapes": list(self.escapes),
+                "unresolved": self.unresolved}
 
 
 @dataclass
