@@ -70,6 +70,14 @@ def test_run_hardware_without_a_hardware_preset_names_the_flag(capsys):
     assert "--config hardware" in err and "Traceback" not in err and err.count("\n") == 1
 
 
+def test_the_named_hardware_preset_names_the_devices():
+    from leaftwin.commands.field import _check_hardware_preset
+    from leaftwin.config import load_preset
+
+    _check_hardware_preset("hardware")  # the preset the error above sends the user to
+    assert load_preset("hardware").hardware.rosbridge_url == "ws://localhost:9090"  # it parses
+
+
 @pytest.mark.parametrize("command", [["bench"], ["capture-cut"], ["profile"]])
 def test_help_opens_with_the_description(command, capsys):
     with pytest.raises(SystemExit):
