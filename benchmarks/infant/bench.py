@@ -211,10 +211,16 @@ def _held_out_text(reports: list[dict]) -> str:
         row: list = [r["model"]]
         for m in (r["splits"].get("final", {}), r["held_out"]["all held-out"]):
             on, off = m.get("onset_error_frames_median"), m.get("offset_error_frames_median")
-            row += [m.get("precision"), m.get("recall"), m.get("auc"), f"{on:g} / {off:g}"]
+            row += [m.get("precision"), m.get("recall"), m.get("auc"),
+                    f"{_frames(on)} / {_frames(off)}"]
             row.append(m.get("hand_accuracy"))
         rows.append(row)
     return format_table(headers, rows)
+
+
+def _frames(error: float | None) -> str:
+    """A keyframe error [frames], "-" where no reach was matched to measure it."""
+    return "-" if error is None else f"{error:g}"
 
 
 def _prc(m: dict) -> str:

@@ -219,3 +219,13 @@ def test_bench_refuses_only_and_no_images_together(tmp_path, capsys):
         _run("bench", "--out", str(tmp_path / "b"), "--only-images", "--no-images")
     assert exit_.value.code == 2 and "not allowed with" in capsys.readouterr().err
     assert not (tmp_path / "b").exists()
+
+
+def test_bench_table_reads_a_model_that_matched_no_reach():
+    from benchmarks.infant.bench import _held_out_text
+
+    none = {"precision": 0.1, "recall": 1.0, "auc": 0.4, "hand_accuracy": None,
+            "onset_error_frames_median": None, "offset_error_frames_median": None}
+    text = _held_out_text([{"model": "ebabynet", "splits": {"final": none},
+                            "held_out": {"all held-out": none}}])
+    assert text.splitlines()[-1].split().count("-") == 6  # on / off twice, hand twice
