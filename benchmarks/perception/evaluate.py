@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm import tqdm
 
+from benchmarks.retrieval.words import plural
 from control.approach import PlanConfig
 from control.geometry import invert, look_at
 from control.sequencer.queueing import build_queue
@@ -422,7 +423,7 @@ def format_result(result: dict) -> str:
     """The printed text of a `run` result: one report per detector, then the search."""
     setting, band = result["setting"], result["band"]
     theirs = "indoor" if setting == "indoor" else "outdoor"
-    texts = [f"perceive-eval: {name} detector, {setting}, {result['frames']} frames at "
+    texts = [f"perceive-eval: {name} detector, {setting}, {plural(result['frames'], 'frame')} at "
              f"{band[0]:.2f}-{band[1]:.2f} m, seed {result['seed']}, median "
              f"{1000 * summary['median_seconds']:.0f} ms per frame\n"
              + format_report(summary, theirs)
@@ -434,8 +435,9 @@ def format_result(result: dict) -> str:
                      f"usable): {weights}; mean |predicted - observed| "
                      f"{c['calibration_error']:.3f} on them")
     if "search" in result:
-        texts.append(f"eps / MinPoints search (cloud detector, {result['search_frames']} views "
-                     "per band)\n" + format_search(result["search"]))
+        texts.append(f"eps / MinPoints search (cloud detector, "
+                     f"{plural(result['search_frames'], 'view')} per band)\n"
+                     + format_search(result["search"]))
     return "\n\n".join(texts)
 
 

@@ -130,10 +130,25 @@ def run_eval(args: argparse.Namespace) -> int:
                         search_frames=args.search_frames, cut_margin=args.cut_margin,
                         calibrate=args.calibrate)
     check_file_output(args.json, "--json")
+    print(_plan(config), file=sys.stderr)
     result = run(config)
     print(format_result(result))
     write_json(args.json, result)
     return 0
+
+
+def _plan(config) -> str:
+    """What `perceive-eval` will do, said before it starts (the search takes minutes)."""
+    from benchmarks.perception.evaluate import SEARCH_BANDS, SEARCH_EPS, SEARCH_MIN_POINTS
+    from benchmarks.retrieval.words import plural
+
+    line = (f"perceive-eval: {plural(config.frames, 'view')} of the {config.setting} twin, "
+            f"{config.detector} detector")
+    if config.search:
+        line += (f"; then an eps x MinPoints search ({len(SEARCH_EPS)} x "
+                 f"{len(SEARCH_MIN_POINTS)} settings) on {plural(config.search_frames, 'view')} "
+                 f"in each of {len(SEARCH_BANDS)} distance bands: several minutes a view")
+    return line
 
 
 def one_thread() -> None:

@@ -84,3 +84,13 @@ def test_help_opens_with_the_description(command, capsys):
         main([*command, "--help"])
     out = capsys.readouterr().out
     assert out.split("\n\n")[1].strip()  # the line after the usage
+
+
+def test_perceive_eval_says_what_it_will_do_before_a_long_search():
+    from benchmarks.perception.evaluate import EvalConfig
+    from leaftwin.commands.perceive import _plan
+
+    plain = _plan(EvalConfig(setting="indoor", frames=1))
+    assert plain.startswith("perceive-eval: 1 view of the indoor twin") and "search" not in plain
+    searched = _plan(EvalConfig(setting="field", frames=2, search=True, search_frames=3))
+    assert "2 views" in searched and "3 views in each of 4 distance bands" in searched
