@@ -31,6 +31,7 @@ def run(config: RetrievalConfig, observers: Iterable[Observer] = (),
 
     With a `journal`, only the trials missing from it are run; the results cover them all.
     """
+    resumed = config.bench.trials - len(journal.missing()) if journal is not None else 0
     wall = time.perf_counter()
     with kept_log() as log:
         trials = run_trials(config, observers, journal)
@@ -44,7 +45,7 @@ def run(config: RetrievalConfig, observers: Iterable[Observer] = (),
     results = {
         "preset": config.name, "seed": config.bench.seed, "trials": config.bench.trials,
         **summary,
-        "sim_time_s": sim_time, "wall_time_s": wall_time,
+        "sim_time_s": sim_time, "wall_time_s": wall_time, "trials_resumed": resumed,
         "real_time_factor": {"trial": sim_time / trial_wall if trial_wall else None,
                              "trial_cpu": sim_time / trial_cpu if trial_cpu else None,
                              "mean_trial_wall_s": trial_wall / len(trials),

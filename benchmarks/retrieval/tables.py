@@ -89,8 +89,12 @@ def summary_lines(results: dict[str, Any]) -> str:
     if results.get("log"):
         kept = plural(len(results["log"]), "warning or error", "warnings or errors")
         lines.append(f"log: {kept} of MuJoCo and the sequencer, in results.json (log)")
-    lines.append(f"simulated {results['sim_time_s']:.1f} s in {results['wall_time_s']:.1f} s "
-                 f"wall; whole trials at {rtf['trial']:.2f}x real time per process, "
+    resumed = results.get("trials_resumed", 0)
+    took = (f"in {results['wall_time_s']:.1f} s wall" if not resumed else
+            f"({plural(resumed, 'trial')} from the journal); this run took "
+            f"{results['wall_time_s']:.1f} s wall")
+    lines.append(f"simulated {results['sim_time_s']:.1f} s {took}; "
+                 f"whole trials at {rtf['trial']:.2f}x real time per process, "
                  f"{rtf['trial_cpu']:.2f}x per CPU second (mean trial "
                  f"{rtf['mean_trial_sim_s']:.1f} s simulated, {rtf['mean_trial_wall_s']:.1f} s "
                  f"wall, {rtf['mean_trial_cpu_s']:.1f} s CPU)")
