@@ -3,7 +3,7 @@
 Each rate is a probability per event opportunity, drawn from the trial's own named stream
 (`faults`, one child per kind): a frame on the serial line (either way) for the serial faults
 and a link loss, a frame reaching the cutter's controller for its reboot, a capture for the
-camera's faults, a motion for the arm's. All rates 0 (the default) injects nothing and builds
+camera's faults, a motion for the arm's, a physics step for the simulation diverging. All rates 0 (the default) injects nothing and builds
 the rig exactly as without faults. Importing this module loads no MuJoCo.
 
     FaultConfig.parse("serial_corrupt=0.01,frame_drop=0.05,link_loss_s=1.0")
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 KINDS = ("serial_corrupt", "serial_drop", "link_loss", "frame_drop", "black_frame",
-         "arm_fault", "firmware_reboot")
+         "arm_fault", "firmware_reboot", "sim_diverge")
 
 
 @dataclass(frozen=True)
@@ -36,6 +36,11 @@ class FaultConfig:
             duration), stops and holds there; the motion reports the error [-].
         firmware_reboot: per frame reaching the cutter's controller: it reboots, its state
             and session lost, and must be greeted (HELLO) and armed again [-].
+        sim_diverge: per physics step: the speed of one hinge of a hinged leaf turns
+            non-finite (what an exploding contact leaves behind); MuJoCo warns and resets the
+            state, the world raises `SimulationDiverged` and the trial ends with it. A rate of
+            1e-5 is one divergence per 400 s of simulated time at the default 4 ms step
+            (`sim.config.SceneConfig.timestep`) [-].
         start_s: no fault before this much simulated time has passed since the end-effector
             connected [s].
         link_loss_s: how long a link loss lasts [s].
@@ -51,6 +56,7 @@ class FaultConfig:
     black_frame: float = 0.0
     arm_fault: float = 0.0
     firmware_reboot: float = 0.0
+    sim_diverge: float = 0.0
     start_s: float = 0.0
     link_loss_s: float = 0.5
     frame_timeout_s: float = 0.1

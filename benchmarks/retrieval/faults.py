@@ -2,11 +2,13 @@
 
 The twin logs every fault it injects with its simulated time (`sim.drivers.faults`); the
 record says what the sequencer made of the trial. Each fault belongs to a family by what it
-hits: the cutter (its serial line and controller), the camera, the arm. A fault is blamed:
+hits: the cutter (its serial line and controller), the camera, the arm, the physics (the
+simulation diverging). A fault is blamed:
 
 - `trial_ended`: the trial ended in FAULT for a reason of the fault's family (the cutter: a
   link or device error, the cutter; the camera: the capture; the arm: a motion, a path or a
-  pose), and it is the one to blame (below);
+  pose; the physics: a divergence, which ends the trial wherever it happens), and it is the
+  one to blame (below);
 - `attempt_lost`: a leaf failed in the family's way (the cutter: not ready, a failed or
   refused cut; the arm: a failed motion) and it is the one to blame between the end of the
   leaf before and the leaf's failure (the start of its retreat, else of its return): the
@@ -27,10 +29,10 @@ from sim.fault_config import KINDS
 CONSEQUENCES = ("recovered", "attempt_lost", "trial_ended")
 FAMILY = {"serial_corrupt": "cutter", "serial_drop": "cutter", "link_loss": "cutter",
           "firmware_reboot": "cutter", "frame_drop": "camera", "black_frame": "camera",
-          "arm_fault": "arm"}
+          "arm_fault": "arm", "sim_diverge": "physics"}
 SEVERE = ("link_loss", "firmware_reboot")  # leave the cutter unready: blamed before byte faults
 FAULT_WORDS = {"cutter": ("link error", "device error", "cutter"), "camera": ("capture",),
-               "arm": ("motion", "path", "pose")}
+               "arm": ("motion", "path", "pose"), "physics": ("diverged",)}
 LOST_BY = {"cutter_not_ready": "cutter", "cut_fault": "cutter", "cut_refused": "cutter",
            "motion_failed": "arm"}
 
@@ -84,6 +86,8 @@ def _ending_event(trial: dict[str, Any], events: list[dict[str, Any]]) -> int | 
         return None
     reason = trial["reason"].lower()
     families = {f for f, words in FAULT_WORDS.items() if any(w in reason for w in words)}
+    if "physics" in families:  # a divergence reaches the sequencer as a device error
+        families = {"physics"}
     return _blamed(events, families, float("-inf"), float("inf"))
 
 
@@ -104,7 +108,7 @@ def fault_summary(trials: list[dict[str, Any]]) -> dict[str, Any] | None:
             "strokes_while_link_down": sum(t["faults"]["strokes_while_link_down"]
                                            for t in faulted),
             "rule": "trial_ended: the trial ended in FAULT for a reason of the fault's family "
-                    "(cutter, camera, arm) and the fault is the one to blame; attempt_lost: a "
+                    "(cutter, camera, arm, physics) and the fault is the one to blame; attempt_lost: a "
                     "leaf failed in the family's way and the fault is the one to blame since "
                     "the leaf before (the first link loss or reboot, else the family's last "
                     "fault); else recovered"}

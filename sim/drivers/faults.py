@@ -3,7 +3,8 @@
 `inject_faults` wraps a twin rig's camera and arm (`FaultyCamera`, `FaultyArm`, behind the
 same Protocols) and taps the in-process serial line between the end-effector client and the
 firmware model from outside (`SerialTap`: the line's `corrupt` hook and a world hook):
-corrupted and lost bytes, whole link losses, the controller rebooting. Each kind draws from
+corrupted and lost bytes, whole link losses, the controller rebooting; and it makes the
+physics diverge (`DivergenceTap`: a world hook before each step). Each kind draws from
 its own named stream, at its own opportunities (`sim.fault_config`), from `start_s` after the
 end-effector connected (a fault during the rig's start would end the trial before the
 sequencer could meet it). `Faults` logs each fault with its simulated time, and counts the
@@ -134,6 +135,43 @@ class SerialTap:
         self._last_state = device.state
 
 
+class DivergenceTap:
+    """The twin's physics, diverging on the draws: one opportunity before every physics step.
+
+    A fault sets the speed of one hinge of a hinged leaf (drawn from the kind's own stream
+    among the slots carrying a leaf now, else all hinged slots; an awake one where there is
+    one, as a contact that explodes wakes what it touches) to infinity, what an exploding
+    contact leaves behind. The step that follows meets it as it meets a real one: MuJoCo warns
+    of the bad state and resets it, and the world raises `SimulationDiverged`
+    (`sim.world.World.step`): a bad speed at that joint, or where MuJoCo first finds it (a
+    sleeping hinge's speed is checked only once it spreads to the acceleration).
+    """
+
+    def __init__(self, faults: Faults, scene: Any) -> None:
+        self.faults, self.hinged = faults, scene.leaves.hinged
+        if not len(self.hinged):
+            raise ValueError("[faults] sim_diverge needs a scene with hinged leaf slots")
+        self.rng = faults.rngs["sim_diverge"]
+        scene.world.add_hook(before=self._before_step)
+
+    def _before_step(self, world: Any) -> None:
+        if not self.faults.draw("sim_diverge"):
+            return
+        dof = self._dof(world)
+        name = world.model.joint(int(world.model.dof_jntid[dof])).name
+        self.faults.log("sim_diverge", f"speed of joint {name!r} set non-finite")
+        world.data.qvel[dof] = np.inf
+
+    def _dof(self, world: Any) -> int:
+        """The degree of freedom to break: a carried leaf's hinge, an awake one if any."""
+        carrying = np.flatnonzero(self.hinged.leaf_of_slot >= 0)
+        slots = carrying if len(carrying) else np.arange(len(self.hinged))
+        dofs = np.concatenate([self.hinged.ids[int(k)].dofs(world.model) for k in slots])
+        awake = dofs[world.data.tree_awake[world.model.dof_treeid[dofs]] != 0]
+        dofs = awake if len(awake) else dofs
+        return int(dofs[self.rng.integers(len(dofs))])
+
+
 class _Wrapper:
     """A driver behind the same Protocol; what it does not change goes to the driver inside."""
 
@@ -216,6 +254,8 @@ def inject_faults(rig: Rig, config: FaultConfig, streams: Streams) -> Rig:
         raise TypeError("faults are injected into the twin's rig alone")
     faults = Faults(config, streams, rig.end_effector.firmware.world)
     SerialTap(faults, rig.end_effector)
+    if config.sim_diverge > 0:
+        DivergenceTap(faults, rig.truth)
     rig.camera = FaultyCamera(rig.camera, faults)
     rig.arm = FaultyArm(rig.arm, faults)
     return rig

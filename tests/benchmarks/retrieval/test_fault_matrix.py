@@ -3,7 +3,8 @@
 The matrix runs one trial of a small twin per fault kind, the kind injected at its first
 opportunity (the camera's at the capture, the rest from 5 s on, mid-approach): no exception
 escapes, the record is valid JSON, the cutter never strokes while the link is down, and the
-trial's leaves are scored as in the run without faults. The accounting of the consequences
+trial's leaves are scored as in the run without faults; the simulation diverging ends the
+trial in FAULT with the divergence as its reason, the leaves finished before it kept. The accounting of the consequences
 is checked on made-up records.
 
     leaftwin bench --config small.toml --faults serial_corrupt=1,max_per_trial=1,start_s=5
@@ -52,6 +53,11 @@ def test_each_fault_once_in_a_short_trial(config, clean, kind):
     assert [e["kind"] for e in events] == [kind]
     assert events[0]["consequence"] in ("recovered", "attempt_lost", "trial_ended")
     assert len(record["attempts"]) == len(clean["attempts"])
+    if kind == "sim_diverge":  # handled as a real divergence: the trial ends with its reason
+        assert record["state"] == "fault" and "SimulationDiverged" in record["reason"]
+        assert events[0]["consequence"] == "trial_ended"
+        assert record["sim_time_s"] == pytest.approx(events[0]["time_s"], abs=0.01)
+        assert events[0]["detail"].split("'")[1] in record["reason"]  # the joint it broke
     for attempt in record["attempts"]:  # every leaf is scored as in the run without faults
         assert attempt["truth"]["leaf"] == clean["attempts"][attempt["order"]]["truth"]["leaf"]
         if attempt["viable"]:
@@ -88,6 +94,14 @@ def test_a_failed_motion_is_the_arm_faults_and_a_fault_end_the_familys_last():
                                 "cut_done", [("frame_drop", 21.0), ("frame_drop", 22.0),
                                              ("serial_drop", 23.0)]))
     assert [e["consequence"] for e in ended] == ["recovered", "trial_ended", "recovered"]
+
+
+def test_a_divergence_ends_the_trial_though_its_reason_reads_as_a_device_error():
+    reason = ("device error while retreating: SimulationDiverged: the simulation diverged at "
+              "14.000 s: non-finite speed at joint 'hinged_2_bend_a'; MuJoCo reset the state")
+    ended = consequences(_trial("fault", reason, "cut_done", [("serial_drop", 12.0),
+                                                             ("sim_diverge", 14.0)]))
+    assert [e["consequence"] for e in ended] == ["recovered", "trial_ended"]
 
 
 def test_the_summary_counts_by_kind_and_the_table_shows_it():

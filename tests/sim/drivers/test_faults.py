@@ -1,6 +1,7 @@
-"""Faults in the loop: the serial line, the controller, the camera and the arm fail on cue.
+"""Faults in the loop: the serial line, the controller, the camera, the arm and the physics fail
+on cue.
 
-The serial faults run the real client against the firmware model on a tool's testbed; the
+The serial faults and the divergence run the real client and physics on a tool's testbed; the
 camera and arm wrappers are checked around stand-in drivers (the physics is not the point).
 """
 
@@ -13,13 +14,14 @@ from control.interfaces import FollowResult, JointTrajectory, RGBDFrame
 from control.streams import Streams
 from hardware.endeffector import LinkLost
 from hardware.protocol import State
-from sim.drivers.faults import Faults, FaultyArm, FaultyCamera, SerialTap
+from sim.drivers.faults import DivergenceTap, Faults, FaultyArm, FaultyCamera, SerialTap
 from sim.drivers.firmware_link import firmware_end_effector
 from sim.fault_config import FaultConfig
 from sim.testbed import build_testbed, hanging_leaf, twig
+from sim.world import SimulationDiverged
 
 
-def _connected(config: FaultConfig, seed: int = 0):
+def _connected(config: FaultConfig, seed: int = 0, diverge: bool = False):
     """A pneumatic tool's client, connected and armed on its testbed, with the faults tapped."""
     leaf = hanging_leaf(0, [0.0, 0.0, 1.0])
     bed = build_testbed("pneumatic", [leaf], [twig(0, [-0.06, 0, 1.004], [0.06, 0, 1.004])],
@@ -27,6 +29,8 @@ def _connected(config: FaultConfig, seed: int = 0):
     ee = firmware_end_effector(bed.physics.plant)
     faults = Faults(config, Streams(seed).child("faults"), bed.world)
     SerialTap(faults, ee)
+    if diverge:
+        DivergenceTap(faults, bed)
     ee.connect()
     bed.world.step(1)  # the tap arms the faults once it sees the connection
     return bed.world, ee, faults
@@ -89,6 +93,26 @@ def test_the_cutter_never_strokes_while_the_link_is_down():
     record = injector.record()
     assert record["injected"]["link_loss"] == 1 and record["strokes"] >= 1
     assert record["strokes_while_link_down"] == 0
+
+
+def test_an_injected_divergence_stops_the_world_as_a_real_one_does():
+    world, ee, faults = _connected(FaultConfig(sim_diverge=1.0, max_per_trial=1, start_s=0.1),
+                                   diverge=True)
+    with pytest.raises(SimulationDiverged, match="non-finite acceleration") as raised:
+        world.sleep(0.5)  # the resting leaf sleeps: MuJoCo finds its bad speed in the dynamics
+    event = faults.events[0]
+    assert faults.injected["sim_diverge"] == 1 and event["kind"] == "sim_diverge"
+    assert "'hinged_0_" in event["detail"]
+    assert event["time_s"] <= raised.value.time <= event["time_s"] + 2 * world.timestep
+    assert world.diverged is raised.value and world.time < event["time_s"]  # MuJoCo reset it
+    with pytest.raises(SimulationDiverged):  # nothing goes on from the jumped state
+        world.step()
+
+
+def test_a_divergence_rate_is_per_physics_step():
+    world, ee, faults = _connected(FaultConfig(sim_diverge=1e-9), diverge=True)
+    world.step(100)
+    assert faults.opportunities["sim_diverge"] == 100 and world.diverged is None
 
 
 def test_the_same_streams_give_the_same_faults():
