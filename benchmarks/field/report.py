@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.retrieval.accounting import summarize
+from benchmarks.retrieval.faults import fault_summary
 from benchmarks.retrieval.paper import paper_for
 
 TRACE_PERIOD = 1.0  # [s] between the driven-path points kept in the results
@@ -52,7 +53,7 @@ def mission_report(config, orchard, plan, legs, log, trace, timing,
     localisation, est, truth = _localisation(trace)
     sim_s = float(truth[-1, 0])
     retrieval = summarize(trials) if trials else None
-    return {
+    report = {
         "trees_planned": [leg.stop.tree for leg in legs if leg.stop is not None],
         "trees_visited": len(log.visited),
         "visited": log.visited,
@@ -83,6 +84,10 @@ def mission_report(config, orchard, plan, legs, log, trace, timing,
         "config": {"seed": config.seed, "orchard": dataclasses.asdict(config.orchard),
                    "sequencer": dataclasses.asdict(config.sequencer)},
     }
+    faults = fault_summary(trials)  # the faults injected at the trees, when any were
+    if faults is not None:
+        report["faults"] = faults
+    return report
 
 
 def _map(orchard, plan, legs, est: np.ndarray, truth: np.ndarray) -> dict[str, Any]:

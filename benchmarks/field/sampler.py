@@ -20,6 +20,7 @@ from control.navigation.route import Stop
 from control.sequencer import Observer, Operator, RunResult, Sequencer, SequencerConfig
 from control.streams import Streams
 from sim.drivers import sim_camera, twin_rig
+from sim.drivers.faults import fault_record
 from sim.orchard.sampling import SamplingSite, view_fill
 from sim.twin_config import TwinConfig
 
@@ -87,13 +88,14 @@ class TwinSampler:
         site.scene.reset()
         rig = twin_rig(self.twin, self.streams.trial(stop.tree), scene=site.scene)
         scorer = GroundTruthScorer(site.scene)
-        with rig:
-            labeled = sim_camera(rig).capture_labeled()
-            result = retrieve(rig.camera, rig.arm, rig.end_effector, rig.clock, rig.detect,
-                              rig.planner, self.sequencer, navigate_asked, [scorer])
-        sim_time = site.scene.world.time
+        labeled, result = self._retrieve(rig, scorer, navigate_asked)
+        diverged = site.scene.world.diverged
+        sim_time = diverged.time if diverged is not None else site.scene.world.time
         record = trial_record(len(self.trials), result, scorer.attempts(result.attempts),
                               scorer.severed(), sim_time, time.perf_counter() - wall)
+        faults = fault_record(rig)
+        if faults is not None:
+            record["faults"] = faults
         self.trials.append(record)
         self.sim_seconds += sim_time
         self.wall_seconds += time.perf_counter() - wall
@@ -102,3 +104,23 @@ class TwinSampler:
         return {"leaves_in_reach": site.leaves_in_reach(), "view_fill": round(fill, 4),
                 "state": result.state.value, "reason": result.reason,
                 "leaves_queued": len(result.attempts), "sim_seconds": sim_time}
+
+    def _retrieve(self, rig, scorer: GroundTruthScorer, navigate_asked: Callable[[], bool]):
+        """The labeled first view and the sequencer's result on `rig`.
+
+        The run ends in FAULT on a diverged simulation or an injected fault as on any device
+        error; the rig's stops on the way out then meet the stopped world (SimulationDiverged)
+        or a link down (OSError), and the run's result stands.
+        """
+        from sim.world import SimulationDiverged
+
+        result = None
+        try:
+            with rig:
+                labeled = sim_camera(rig).capture_labeled()
+                result = retrieve(rig.camera, rig.arm, rig.end_effector, rig.clock, rig.detect,
+                                  rig.planner, self.sequencer, navigate_asked, [scorer])
+        except (SimulationDiverged, OSError):
+            if result is None:
+                raise
+        return labeled, result

@@ -29,6 +29,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _mission_arguments(field, default_config="field")
     field.add_argument("--out", type=Path, required=True, help="output folder")
     field.add_argument("--rerun-save", type=Path, help="also save a Rerun recording (.rrd)")
+    field.add_argument("--faults", metavar="SPEC",
+                       help="inject faults into the twin's drivers at each tree, rates per "
+                            "opportunity, as `leaftwin bench --faults` (over the preset's "
+                            "[faults])")
     earlier = field.add_mutually_exclusive_group()
     earlier.add_argument("--resume", action="store_true",
                          help="go on from the trees an interrupted mission kept in DIR")
@@ -60,14 +64,17 @@ def _field_config(args: argparse.Namespace, preset):
     import dataclasses
 
     from benchmarks.field.config import FieldConfig
+    from sim.fault_config import FaultConfig
 
+    spec = getattr(args, "faults", None)
+    faults = FaultConfig.parse(spec, preset.faults) if spec else preset.faults
     navigation = preset.navigation
     if args.confirm:
         mission = dataclasses.replace(navigation.mission, confirm_modes=True)
         navigation = dataclasses.replace(navigation, mission=mission)
     return FieldConfig(scene=preset.scene, drivers=preset.drivers, sensors=preset.sensors,
                        orchard=preset.orchard, navigation=navigation, detector=preset.detector,
-                       planner=preset.planner,
+                       planner=preset.planner, faults=faults,
                        seed=preset.bench.seed if args.seed is None else args.seed,
                        n_trees=args.trees,
                        sequencer=_sequencer(preset, args.leaves))
@@ -89,9 +96,9 @@ def run_field(args: argparse.Namespace) -> int:
     from leaftwin.outputs import output_dir, output_file
 
     preset = load_preset(args.config)
+    config = _field_config(args, preset)  # a bad --faults is refused before any output
     out = output_dir(args.out)
     rerun = None if args.rerun_save is None else output_file(args.rerun_save, (".rrd",))
-    config = _field_config(args, preset)
     journal = _journal(config, out, args)
     with stop_signals():
         try:
@@ -133,7 +140,7 @@ def _resume_command(args: argparse.Namespace) -> str:
     """The command line that continues this mission."""
     words = ["leaftwin", "field", "--config", str(args.config), "--leaves", str(args.leaves)]
     for flag, value in (("--trees", args.trees), ("--seed", args.seed),
-                        ("--rerun-save", args.rerun_save)):
+                        ("--rerun-save", args.rerun_save), ("--faults", args.faults)):
         if value is not None:
             words += [flag, str(value)]
     words += ["--confirm"] if args.confirm else []
