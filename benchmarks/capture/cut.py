@@ -10,6 +10,12 @@ leaves the tool can touch along the plan, the arm follows the plan (approach), t
 (`sim.physics.score_attempt`), then the arm retraces its path (retreat). Retained leaves stay
 in the tool, so the pneumatic tool's suction clogs as it would on the robot.
 
+With faults (`sim.fault_config`, `--faults SPEC`) the scene's rig fails as the bench's does.
+The run has no sequencer to recover: a fault the drivers raise (a link error or refusal, the
+simulation diverging) ends its scene with the reason, the scene's finished attempts kept, and
+the next scene is grown; an arm fault stops the arm part way and the tool cuts where it
+stopped. The camera's faults have no opportunity: the run's view is the labeled ground truth.
+
     python -m benchmarks.capture.cut --ee pneumatic --trials 50 --seed 0 --json out/cc.json
 """
 
@@ -32,10 +38,15 @@ from control.interfaces import JointTrajectory, Rig
 from control.streams import Streams
 from perception.files import json_plain
 from sim.config import PhysicsConfig, SceneConfig
+from sim.fault_config import KINDS, FaultConfig
 from sim.physics.outcome import CUT_OUTCOMES, NOT_CAPTURED_CAUSES, OUTCOMES, AttemptRecord
 from sim.twin_config import TwinConfig
 
 VISIBLE = 0.6  # [-] a leaf this visible in the wrist view is one the detector would report
+# What a scene's drivers raise on an injected fault: a lost or refused link (OSError,
+# TimeoutError, the client's LinkError and CommandRejected are RuntimeErrors), the simulation
+# diverging (SimulationDiverged, a RuntimeError).
+FAULT_ERRORS = (OSError, TimeoutError, RuntimeError)
 BACKGROUND_CUT = 0.75  # [m] the paper's background cut
 DISSERTATION = {  # Tables 3.3 (electrical, indoor), 3.5 (pneumatic, indoor), 3.7 (pneumatic, field)
     "electrical": {"viable": 39, "captured": 27, "cut": 21, "clean": 4, "near_miss": 7},
@@ -57,6 +68,7 @@ class CaptureCutConfig:
         max_plans: leaves tried per attempt before the scene is given up.
         drop: how long the tool stays after the cut while the severed part falls [s].
         physics: the capture and cut physics. planner: the approach planner's settings.
+        faults: the faults injected into each scene's rig (none by default).
     """
 
     ee: str = "electrical"
@@ -68,6 +80,7 @@ class CaptureCutConfig:
     drop: float = 0.3
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     planner: PlanConfig = field(default_factory=PlanConfig)
+    faults: FaultConfig = field(default_factory=FaultConfig)
 
     def __post_init__(self) -> None:
         SceneConfig(setting=self.setting, ee=self.ee)  # validates both
@@ -100,7 +113,8 @@ def _build(config: CaptureCutConfig, index: int) -> _Scene:
     scene_config = SceneConfig(
         setting=config.setting, ee=config.ee, n_pool=4 * config.attempts_per_scene
     )
-    twin = TwinConfig(scene=scene_config, physics=config.physics, planner=config.planner)
+    twin = TwinConfig(scene=scene_config, physics=config.physics, planner=config.planner,
+                      faults=config.faults)
     rig = twin_rig(twin, Streams(config.seed).trial(index), wood=True)
     T_base_world = np.linalg.inv(rig.truth.T_world_base())
     queue, canopy = _candidates(rig.truth, rig.camera)
@@ -223,6 +237,8 @@ def run(config: CaptureCutConfig, progress: bool = True,
 
 def _scene(config: CaptureCutConfig, index: int, left: int, bar: tqdm) -> tuple[list, dict]:
     """Scene `index`'s attempts (at most `left`) and its plan figures."""
+    from sim.drivers.faults import fault_record
+
     s = _build(config, index)
     rows: list[tuple[AttemptRecord, dict]] = []
     plans: dict[str, Any] = {"planned": 0, "not_viable": 0, "plan_wall_s": [],
@@ -235,9 +251,18 @@ def _scene(config: CaptureCutConfig, index: int, left: int, bar: tqdm) -> tuple[
         plans["planned"] += tried
         plans["not_viable"] += tried - 1
         plans["plan_wall_s"].append(plan_s)
-        record, timing = _attempt(s, leaf, plan, config.drop)
+        try:
+            record, timing = _attempt(s, leaf, plan, config.drop)
+        except FAULT_ERRORS as error:
+            if not config.faults.active:
+                raise
+            plans["ended"] = f"{type(error).__name__}: {error}"
+            break
         rows.append((record, {**timing, "scene": index, "plan_wall_s": plan_s}))
         bar.update(1)
+    faults = fault_record(s.rig)
+    if faults is not None:
+        plans["faults"] = {"scene": index, "ended": plans.pop("ended", None), **faults}
     return rows, plans
 
 
@@ -248,6 +273,8 @@ def _add_scene(rows: list, plans: dict[str, Any], scene_rows: list,
     plans["not_viable"] += scene_plans["not_viable"]
     plans["plan_wall_s"].extend(scene_plans["plan_wall_s"])
     plans["canopy"].append(scene_plans["canopy"])
+    if "faults" in scene_plans:
+        plans.setdefault("faults", []).append(scene_plans["faults"])
 
 
 def _stems(records: list[AttemptRecord]) -> dict:
@@ -310,7 +337,18 @@ def report(config: CaptureCutConfig, rows, plans) -> dict:
                      "attempts_with_unhinged_touchable":
                          int(sum(t["touchable"] > t["hinged"] for _, t in rows))},
         "attempts": [{**r.as_dict(), **t} for r, t in rows],
+        **({"faults": _faults(plans["faults"])} if "faults" in plans else {}),
     }
+
+
+def _faults(scenes: list[dict]) -> dict:
+    """The faults injected by kind, and the scenes a fault ended (with the reason)."""
+    return {"opportunities": {k: sum(s["opportunities"][k] for s in scenes) for k in KINDS},
+            "injected": {k: sum(s["injected"][k] for s in scenes) for k in KINDS},
+            "scenes_ended": [{"scene": s["scene"], "reason": s["ended"]} for s in scenes
+                             if s["ended"] is not None],
+            "strokes_while_link_down": sum(s["strokes_while_link_down"] for s in scenes),
+            "per_scene": scenes}
 
 
 def _suction(rows) -> dict:
@@ -365,6 +403,12 @@ def format_report(report: dict) -> str:
                  f"{canopy['leaves_in_reach']:.0f} leaves within reach")
     lines.append(f"  per trial: {time_['simulated_s']} s simulated, {time_['wall_s']} s wall, "
                  f"{report['real_time_factor']}x real time (goal >= 15x)")
+    if "faults" in report:
+        injected = {k: v for k, v in report["faults"]["injected"].items() if v}
+        ended = report["faults"]["scenes_ended"]
+        lines.append(f"  faults injected: {injected or 'none'}; "
+                     f"{plural(len(ended), 'scene')} ended by one")
+        lines += [f"    scene {e['scene']}: {e['reason']}" for e in ended]
     return "\n".join(lines)
 
 

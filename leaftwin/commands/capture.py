@@ -38,6 +38,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="time the tool stays after the cut [s]")
     parser.add_argument("--config", help="preset (name in configs/ or TOML path) whose "
                                          "[physics] and [planner] sections are used")
+    parser.add_argument("--faults", metavar="SPEC",
+                        help="inject faults into each scene's drivers, rates per opportunity, "
+                             "as `leaftwin bench --faults` (over the preset's [faults]); a "
+                             "fault the drivers raise ends its scene")
     parser.add_argument("--json", type=Path, help="write the report to this JSON file")
     earlier = parser.add_mutually_exclusive_group()
     earlier.add_argument("--resume", action="store_true",
@@ -59,12 +63,14 @@ def run(args: argparse.Namespace) -> int:
     from benchmarks.capture import cut as capture_cut
     from benchmarks.longrun.stop import caught, check, stop_signals
     from leaftwin.config import Preset, load_preset
+    from sim.fault_config import FaultConfig
 
     preset = load_preset(args.config) if args.config else Preset()
+    faults = FaultConfig.parse(args.faults, preset.faults) if args.faults else preset.faults
     config = capture_cut.CaptureCutConfig(
         ee=args.ee, trials=args.trials, seed=args.seed, setting=args.setting,
         attempts_per_scene=args.attempts_per_scene, drop=args.drop, physics=preset.physics,
-        planner=preset.planner)
+        planner=preset.planner, faults=faults)
     journal = _journal(config, results.path, args)
     with stop_signals():
         try:
@@ -112,6 +118,8 @@ def _resume_command(args: argparse.Namespace) -> str:
              str(args.attempts_per_scene), "--drop", str(args.drop)]
     if args.config:
         words += ["--config", str(args.config)]
+    if args.faults:
+        words += ["--faults", args.faults]
     return shlex.join([*words, "--json", str(args.json), "--resume"])
 
 
