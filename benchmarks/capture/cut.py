@@ -12,8 +12,8 @@ in the tool, so the pneumatic tool's suction clogs as it would on the robot.
 
 With faults (`sim.fault_config`, `--faults SPEC`) the scene's rig fails as the bench's does.
 The run has no sequencer to recover: a fault the drivers raise (a link error or refusal, the
-simulation diverging) ends its scene with the reason, the scene's finished attempts kept, and
-the next scene is grown; an arm fault stops the arm part way and the tool cuts where it
+simulation diverging) ends its attempt, unscored but counted among the trials, and its scene
+with the reason, the scene's finished attempts kept, and the next scene is grown; an arm fault stops the arm part way and the tool cuts where it
 stopped. The camera's faults have no opportunity: the run's view is the labeled ground truth.
 
     python -m benchmarks.capture.cut --ee pneumatic --trials 50 --seed 0 --json out/cc.json
@@ -215,13 +215,14 @@ def run(config: CaptureCutConfig, progress: bool = True,
     plans: dict[str, Any] = {"planned": 0, "not_viable": 0, "plan_wall_s": [], "canopy": []}
     for scene_rows, scene_plans in kept_scenes(journal):
         _add_scene(rows, plans, scene_rows, scene_plans)
-    bar = tqdm(total=config.trials, initial=min(len(rows), config.trials),
+    bar = tqdm(total=config.trials, initial=min(_attempted(rows, plans), config.trials),
                desc=f"capture-cut {config.ee}", file=sys.stderr,
                disable=None if progress else True, leave=False)
     index = len(journal.kept)
-    while len(rows) < config.trials:
+    while _attempted(rows, plans) < config.trials:
         try:
-            scene_rows, scene_plans = _scene(config, index, config.trials - len(rows), bar)
+            scene_rows, scene_plans = _scene(config, index,
+                                             config.trials - _attempted(rows, plans), bar)
             check()  # a scene that met the signal's exception (as its own error) is not kept
         except BaseException:
             stop = caught()
@@ -233,6 +234,11 @@ def run(config: CaptureCutConfig, progress: bool = True,
         index += 1
     bar.close()
     return report(config, rows, plans)
+
+
+def _attempted(rows: list, plans: dict[str, Any]) -> int:
+    """The trials run: the scored attempts and those a fault cut short (one per ended scene)."""
+    return len(rows) + sum(s["ended"] is not None for s in plans.get("faults", ()))
 
 
 def _scene(config: CaptureCutConfig, index: int, left: int, bar: tqdm) -> tuple[list, dict]:
@@ -307,6 +313,9 @@ def rates(outcomes: dict[str, int], trials: int) -> dict:
 def report(config: CaptureCutConfig, rows, plans) -> dict:
     """The JSON-safe report of a run."""
     records = [r for r, _ in rows]
+    if not records:
+        raise ValueError(f"capture-cut: a fault ended each of the {_attempted(rows, plans)} "
+                         "trials before it was scored; nothing to report (lower the rates)")
     outcomes = {k: sum(r.outcome == k for r in records) for k in OUTCOMES}
     causes: dict[str, int] = {}
     for r in records:
@@ -407,7 +416,7 @@ def format_report(report: dict) -> str:
         injected = {k: v for k, v in report["faults"]["injected"].items() if v}
         ended = report["faults"]["scenes_ended"]
         lines.append(f"  faults injected: {injected or 'none'}; "
-                     f"{plural(len(ended), 'scene')} ended by one")
+                     f"{plural(len(ended), 'scene')} ended by one (its attempt unscored)")
         lines += [f"    scene {e['scene']}: {e['reason']}" for e in ended]
     return "\n".join(lines)
 

@@ -2,17 +2,20 @@
 
 The spec goes over the preset's `[faults]` into the run's config (the rig's drivers take it
 from there, `sim.drivers.twin_rig`); a bad one is one line on stderr and exit 2, before any
-output or work.
+output or work. capture-cut counts an attempt a fault cut short among its trials, so a run
+whose scenes all fault still ends.
 """
 
 from __future__ import annotations
 
+import capture_fakes
 import pytest
 
 from benchmarks.capture import cut as cut_module
 from leaftwin.cli import build_parser, main
 from leaftwin.commands.field import _field_config
 from leaftwin.config import load_preset
+from sim.fault_config import KINDS
 
 
 class _Ran(Exception):
@@ -64,3 +67,27 @@ def test_field_refuses_a_bad_fault_spec_in_one_line_before_any_output(tmp_path, 
     assert main(["field", "--faults", "link_loss", "--out", str(out)]) == 2
     assert "'link_loss' is not name=value" in capsys.readouterr().err
     assert not out.exists()
+
+
+def _faulted_scene(scored: int):
+    """A fake scene: `scored` attempts scored, then a fault ends the next and the scene."""
+    def scene(config, index, left, bar):
+        rows, plans = capture_fakes.fake_scene(config, index, min(left, scored), bar)
+        ended = "SimulationDiverged: the simulation diverged" if len(rows) < left else None
+        plans["faults"] = {"scene": index, "ended": ended, "strokes_while_link_down": 0,
+                           "opportunities": dict.fromkeys(KINDS, 1),
+                           "injected": {k: int(k == "sim_diverge") for k in KINDS}}
+        return rows, plans
+    return scene
+
+
+def test_an_attempt_a_fault_cut_short_counts_among_the_trials(monkeypatch):
+    monkeypatch.setattr(cut_module, "_scene", _faulted_scene(1))
+    config = cut_module.CaptureCutConfig(trials=5, attempts_per_scene=3)
+    report = cut_module.run(config, progress=False)  # ends: 3 scored, 2 cut short
+    assert report["trials"] == 3 and len(report["faults"]["scenes_ended"]) == 2
+    assert report["faults"]["injected"]["sim_diverge"] == 3
+    assert "2 scenes ended by one" in cut_module.format_report(report)
+    monkeypatch.setattr(cut_module, "_scene", _faulted_scene(0))
+    with pytest.raises(ValueError, match="a fault ended each of the 5 trials"):
+        cut_module.run(config, progress=False)
