@@ -314,7 +314,7 @@ def report(config: CaptureCutConfig, rows, plans) -> dict:
     """The JSON-safe report of a run."""
     records = [r for r, _ in rows]
     if not records:
-        raise ValueError(f"capture-cut: a fault ended each of the {_attempted(rows, plans)} "
+        raise ValueError(f"a fault ended each of the {_attempted(rows, plans)} "
                          "trials before it was scored; nothing to report (lower the rates)")
     outcomes = {k: sum(r.outcome == k for r in records) for k in OUTCOMES}
     causes: dict[str, int] = {}
