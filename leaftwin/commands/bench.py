@@ -46,7 +46,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="inject faults into the twin's drivers, rates per opportunity: "
                              "serial_corrupt=0.01,serial_drop=0.01,link_loss=0.002,"
                              "frame_drop=0.05,black_frame=0.02,arm_fault=0.01,"
-                             "firmware_reboot=0.005 (over the preset's [faults])")
+                             "firmware_reboot=0.005,sim_diverge=1e-5 (over the preset's "
+                             "[faults])")
     parser.add_argument("--ray", metavar="ADDRESS",
                         help="run the trials as Ray tasks ('auto': the running cluster or a "
                              "new local instance)")
