@@ -78,22 +78,22 @@ def run_trial(config: RetrievalConfig, index: int, progress: Progress | None = N
         start = getattr(observer, "start_trial", None)
         if callable(start):
             start(index, scene, planner)
-    result, start = None, scene.world.now()
+    result, start, closing = None, scene.world.now(), ""
     try:
         with rig:
             sequencer = Sequencer(rig.camera, rig.arm, rig.end_effector, rig.clock, rig.detect,
                                   rig.planner, _sequencer_config(config), Operator(), watchers)
             result = sequencer.run()
-    except SimulationDiverged:
-        # The sequencer ended the run in FAULT with the divergence as its reason; the
-        # drivers' stops on the way out met the same stopped world.
+    except (OSError, RuntimeError) as error:
+        # The run ended, and the rig's stops on the way out met the same stopped world (the
+        # divergence the sequencer ended the run with), a device's link down (an injected link
+        # loss: the device's watchdog stops it), or one of the twin's own limits (a stroke
+        # finishing on the way out with every severed-leaf slot in use): the run's record
+        # stands, with what its close met.
         if result is None:
             raise
-    except OSError:
-        # The run ended; the rig's last stop on the way out found a device's link down (an
-        # injected link loss): the device's watchdog stops it, the run's record stands.
-        if result is None:
-            raise
+        closing = "" if isinstance(error, SimulationDiverged) else \
+            f"{type(error).__name__}: {error}"
     diverged = scene.world.diverged
     sim_time = (diverged.time if diverged is not None else scene.world.now()) - start
     drift_m, drift_deg = scene.base_drift()  # largest displacement from the start pose
@@ -105,6 +105,8 @@ def run_trial(config: RetrievalConfig, index: int, progress: Progress | None = N
               "base_drift_m": drift_m, "base_drift_deg": drift_deg,
               "captures": [c.to_dict() for c in result.captures],
               "attempts": scorer.attempts(result.attempts), "severed": scorer.severed()}
+    if closing:
+        record["closing"] = closing
     faults = fault_record(rig)
     if faults is not None:
         record["faults"] = faults
