@@ -210,8 +210,22 @@ class Seeing:
             seq.motion.done = []
             return State.RETURNING, f"look failed: {result.reason}"
         seq.motion.done.append(path)
-        frame = seq.camera.capture()
-        return self._refined(frame) if valid_pixels(frame) else self._lost("no depth")
+        frame = self._close_frame()
+        return self._lost(frame) if isinstance(frame, str) else self._refined(frame)
+
+    def _close_frame(self) -> RGBDFrame | str:
+        """The second look's capture, retried as a capture is; why not when every try failed."""
+        seq, why = self.seq, ""
+        for _ in range(seq.config.capture_retries + 1):
+            try:
+                frame = seq.camera.capture()
+            except LINK_ERRORS as error:  # a dropped frame; a camera really gone fails the
+                why = f"camera error: {type(error).__name__}: {error}"  # next capture too
+                continue
+            if valid_pixels(frame):
+                return frame
+            why = "no depth"
+        return why
 
     def _refined(self, frame: RGBDFrame) -> Step:
         seq, leaf = self.seq, self.seq.leaf

@@ -124,3 +124,33 @@ def test_the_paper_method_takes_no_second_look_at_an_unresolved_leaf(planner):
     attempt, = result.attempts
     assert attempt.unresolved == "" and attempt.outcome is Outcome.CUT_DONE
     assert camera.captures == 1 and "look" not in attempt.phases
+
+
+class _DropsAFrame(FakeCamera):
+    """A camera whose `drop`-th capture times out (a dropped frame), once."""
+
+    def __init__(self, *args, drop: int, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.drop = drop
+
+    def capture(self, with_rgb: bool = True):
+        if self.captures + 1 == self.drop:
+            self.drop = 0
+            self.captures += 1
+            raise TimeoutError("no depth frame within 0.10 s (injected fault)")
+        return super().capture(with_rgb)
+
+
+def test_a_frame_dropped_at_the_second_look_is_taken_again(planner):
+    queued = sure(detection_of(leaf_at(planner.model, planner.spec, Q_FINAL)))
+    clock = FakeClock()
+    arm = FakeArm(clock, viewing_start(planner, queued))
+    camera = _DropsAFrame(clock, pose=ToolCamera(planner, arm), drop=2)
+    # the dropped frame counts as capture 2; the retried close look is capture 3
+    sequencer = Sequencer(camera, arm, FakeEndEffector(clock), clock,
+                          Scheduled(camera, [[queued], [], [queued]]), planner,
+                          SequencerConfig(approach="second_look"), Operator())
+    result = sequencer.run()
+    attempt, = result.attempts
+    assert result.state is State.DONE and attempt.outcome is Outcome.CUT_DONE
+    assert camera.captures == 3
