@@ -107,7 +107,8 @@ def test_perceive_eval_on_one_twin_frame(tmp_path, capsys):
     printed = capsys.readouterr()
     assert "detection (>= 60% visible)" in printed.out
     assert "true cut point in the opening" in printed.out
-    assert printed.err == ""  # no progress bar when stderr is not a terminal
+    # its plan on one line, and no progress bar when stderr is not a terminal
+    assert printed.err == "perceive-eval: 1 view of the indoor twin, cloud detector\n"
 
 
 def test_the_cutter_scoring_aims_where_the_planner_does():
