@@ -3,8 +3,9 @@
 Each rate is a probability per event opportunity, drawn from the trial's own named stream
 (`faults`, one child per kind): a frame on the serial line (either way) for the serial faults
 and a link loss, a frame reaching the cutter's controller for its reboot, a capture for the
-camera's faults, a motion for the arm's, a physics step for the simulation diverging. All rates 0 (the default) injects nothing and builds
-the rig exactly as without faults. Importing this module loads no MuJoCo.
+camera's faults, a motion for the arm's, a physics step for the simulation diverging. All rates
+0 (the default) injects nothing and builds the rig exactly as without faults. Importing this
+module loads no MuJoCo.
 
     FaultConfig.parse("serial_corrupt=0.01,frame_drop=0.05,link_loss_s=1.0")
 """

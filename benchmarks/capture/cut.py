@@ -13,8 +13,9 @@ in the tool, so the pneumatic tool's suction clogs as it would on the robot.
 With faults (`sim.fault_config`, `--faults SPEC`) the scene's rig fails as the bench's does.
 The run has no sequencer to recover: a fault the drivers raise (a link error or refusal, the
 simulation diverging) ends its attempt, unscored but counted among the trials, and its scene
-with the reason, the scene's finished attempts kept, and the next scene is grown; an arm fault stops the arm part way and the tool cuts where it
-stopped. The camera's faults have no opportunity: the run's view is the labeled ground truth.
+with the reason, the scene's finished attempts kept, and the next scene is grown; an arm fault
+stops the arm part way and the tool cuts where it stopped. The camera's faults have no
+opportunity: the run's view is the labeled ground truth.
 
     python -m benchmarks.capture.cut --ee pneumatic --trials 50 --seed 0 --json out/cc.json
 """

@@ -108,7 +108,8 @@ def fault_summary(trials: list[dict[str, Any]]) -> dict[str, Any] | None:
             "strokes_while_link_down": sum(t["faults"]["strokes_while_link_down"]
                                            for t in faulted),
             "rule": "trial_ended: the trial ended in FAULT for a reason of the fault's family "
-                    "(cutter, camera, arm, physics) and the fault is the one to blame; attempt_lost: a "
+                    "(cutter, camera, arm, physics) and the fault is the one to blame; "
+                    "attempt_lost: a "
                     "leaf failed in the family's way and the fault is the one to blame since "
                     "the leaf before (the first link loss or reboot, else the family's last "
                     "fault); else recovered"}

@@ -4,8 +4,8 @@ The matrix runs one trial of a small twin per fault kind, the kind injected at i
 opportunity (the camera's at the capture, the rest from 5 s on, mid-approach): no exception
 escapes, the record is valid JSON, the cutter never strokes while the link is down, and the
 trial's leaves are scored as in the run without faults; the simulation diverging ends the
-trial in FAULT with the divergence as its reason, the leaves finished before it kept. The accounting of the consequences
-is checked on made-up records.
+trial in FAULT with the divergence as its reason, the leaves finished before it kept. The
+accounting of the consequences is checked on made-up records.
 
     leaftwin bench --config small.toml --faults serial_corrupt=1,max_per_trial=1,start_s=5
 """
