@@ -25,7 +25,7 @@ from control.sequencer.perceiving import Seen, perceive, valid_pixels
 from control.sequencer.queueing import build_queue, either_order_check
 from control.sequencer.records import CaptureRecord, LeafAttempt
 from control.sequencer.states import Outcome, State
-from control.sequencer.tracking import Found, find_again, vanished
+from control.sequencer.tracking import Found, find_again
 
 BLOCKED = 3  # queued leaves vanishing at once that tell a blocked view (see `Seeing._blocked`)
 
@@ -116,10 +116,9 @@ class Seeing:
         """Finds the queued leaves in a new capture: their targets renewed, the lost dropped."""
         seq, frame = self.seq, seen.frame
         queue = list(seq.queue)
-        found, lost, shift = find_again(queue, self.previous, seen.detections,
-                                        frame.T_base_camera, seq.planner, seq.config.targets,
-                                        seen.points)
-        gone = vanished(lost, seen.points, frame.T_base_camera, seq.config.targets)
+        found, lost, shift, gone = find_again(queue, self.previous, seen.detections,
+                                              frame.T_base_camera, seq.planner,
+                                              seq.config.targets, seen.points)
         if self._blocked(gone, len(queue), shift) and self.obstructed < seq.config.capture_retries:
             self.obstructed += 1
             return self._clear_view(gone, len(queue))

@@ -91,8 +91,11 @@ def match(queued: Sequence[LeafTarget], found: Sequence[LeafTarget | None], shif
 def find_again(queue: Sequence[LeafAttempt], previous: Sequence[LeafTarget],
                detections: Sequence[Any], T_base_camera: np.ndarray, planner: ApproachPlanner,
                config: TargetConfig, cloud: np.ndarray | None = None,
-               ) -> tuple[list[Found], list[Lost], np.ndarray]:
-    """The queued leaves in a new capture: (found, lost with why, the common shift [m]).
+               ) -> tuple[list[Found], list[Lost], np.ndarray, int]:
+    """The queued leaves in a new capture: (found, lost with why, common shift [m], vanished).
+
+    `vanished` counts the lost leaves that left (almost) none of their points in the new cloud
+    (under `VANISHED` of them).
 
     Args:
         queue: the leaves still queued (their targets are the last capture's).
@@ -111,7 +114,7 @@ def find_again(queue: Sequence[LeafAttempt], previous: Sequence[LeafTarget],
     assert all(t is not None for t in queued), "a queued leaf has a target"
     matched = match(queued, targets, shift, config)  # type: ignore[arg-type]
     support = _Support(cloud, T_base_camera, config)
-    found, lost = [], []
+    found, lost, vanished = [], [], 0
     for attempt, j in zip(queue, matched, strict=True):
         if j is not None:
             found.append(_matched(attempt, detections[j], *checked[j], T_base_camera, planner))
@@ -122,18 +125,8 @@ def find_again(queue: Sequence[LeafAttempt], previous: Sequence[LeafTarget],
                                   f"and {np.degrees(config.match_angle):.0f} deg after the "
                                   f"scene's shift of {np.linalg.norm(shift) * 1e3:.1f} mm, nor "
                                   f"in place ({support.last:.0%} of its points)"))
-    return found, lost, shift
-
-
-def vanished(lost: Sequence[Lost], cloud: np.ndarray | None, T_base_camera: np.ndarray,
-             config: TargetConfig) -> int:
-    """How many of the `lost` leaves left (almost) none of their points in the new cloud."""
-    support = _Support(cloud, T_base_camera, config)
-    count = 0
-    for attempt, _ in lost:
-        support.holds(attempt.points)
-        count += support.last < VANISHED
-    return count
+            vanished += support.last < VANISHED
+    return found, lost, shift, vanished
 
 
 def moved_to(target: LeafTarget, center: np.ndarray) -> LeafTarget:

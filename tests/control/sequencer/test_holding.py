@@ -187,8 +187,8 @@ def test_find_again_names_why_a_leaf_was_lost(wood_planner, planning):
     first, second = two_leaves(planning)
     queue = build_queue([first, second], np.eye(4), wood_planner, 0, targets=TargetConfig())
     previous = [a.target for a in queue]
-    found, lost, shift = find_again(queue, previous, [sure(second, (0.0, 0.0, 0.1))], np.eye(4),
-                                    wood_planner, TargetConfig())
+    found, lost, shift, _ = find_again(queue, previous, [sure(second, (0.0, 0.0, 0.1))],
+                                       np.eye(4), wood_planner, TargetConfig())
     assert found == [] and len(lost) == 2 and np.all(shift == 0.0)
     assert all("not found again within 25 mm" in why for _, why in lost)
 
