@@ -15,6 +15,21 @@ DEVICE_ERRORS: tuple[type[BaseException], ...] = (*LINK_ERRORS, RuntimeError)
 STARTED = (EndEffectorState.CUTTING, EndEffectorState.RESETTING)
 
 
+def empty(end_effector: EndEffector) -> tuple[EndEffectorStatus, str]:
+    """Empties the tool: purges it, or opens it (disarm, arm) when it refuses to purge.
+
+    Returns its status and how it was emptied ('purged', or 'opened (why the purge failed)').
+    A link error is no refusal and propagates.
+    """
+    try:
+        return end_effector.purge(), "purged"
+    except LINK_ERRORS:
+        raise
+    except RuntimeError as error:  # a tool that cannot purge (refused) opens instead
+        end_effector.disarm()
+        return end_effector.arm(), f"opened ({error})"
+
+
 def wait_for(end_effector: EndEffector, clock: Clock, done: Callable[[EndEffectorStatus], bool],
              timeout: float, poll: float) -> tuple[EndEffectorStatus, float]:
     """Polls the status until `done(status)` or `timeout` [s] of clock time; (status, waited)."""

@@ -28,7 +28,7 @@ from control.interfaces import Arm, Camera, Clock, EndEffector, FollowResult, Jo
 from control.sequencer import motions
 from control.sequencer.actuation import LeafMotion
 from control.sequencer.config import SequencerConfig
-from control.sequencer.cutter import DEVICE_ERRORS, LINK_ERRORS, fire, wait_for
+from control.sequencer.cutter import DEVICE_ERRORS, LINK_ERRORS, empty, fire, wait_for
 from control.sequencer.observer import Observer
 from control.sequencer.operator import Operator, Signal
 from control.sequencer.perceiving import Detector
@@ -430,13 +430,7 @@ class Sequencer:
         if self.config.release == "retain":
             self.finish()
             return State.SELECTING, "leaf retained in the end-effector"
-        try:
-            status, how = self.end_effector.purge(), "purged"
-        except LINK_ERRORS:
-            raise
-        except RuntimeError as error:  # a tool that cannot purge (refused) opens instead
-            self.end_effector.disarm()
-            status, how = self.end_effector.arm(), f"opened ({error})"
+        status, how = empty(self.end_effector)
         self.finish()
         return State.SELECTING, f"leaf dropped: end-effector {how}, {status.state.value}"
 

@@ -19,7 +19,7 @@ import numpy as np
 from control.geometry import site_pose
 from control.interfaces import RGBDFrame
 from control.sequencer import motions
-from control.sequencer.cutter import LINK_ERRORS, wait_for
+from control.sequencer.cutter import LINK_ERRORS, empty, wait_for
 from control.sequencer.looking import UNRESOLVED, look_pose, refine
 from control.sequencer.perceiving import Seen, perceive, valid_pixels
 from control.sequencer.queueing import build_queue, either_order_check
@@ -166,15 +166,7 @@ class Seeing:
         """
         seq = self.seq
         ee, cfg = seq.end_effector, seq.config
-        try:
-            ee.purge()
-            how = "purged"
-        except LINK_ERRORS:
-            raise
-        except RuntimeError as error:  # a tool that cannot purge opens instead
-            ee.disarm()
-            ee.arm()
-            how = f"opened ({error})"
+        _, how = empty(ee)
         status, _ = wait_for(ee, seq.clock, lambda s: s.ready, cfg.ready_timeout,
                              cfg.poll_interval)
         return State.CAPTURING, (f"view blocked: {gone} of {queued} queued leaves vanished at "
