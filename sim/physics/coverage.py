@@ -97,10 +97,7 @@ def leaves_near(model: mujoco.MjModel, data: mujoco.MjData, leaves: LeafRegistry
     pair_leaf, pair_other = np.nonzero(close)
     if len(pair_leaf) == 0:
         return np.zeros(0, dtype=int)
-    s = np.linspace(0.0, 1.0, POINTS_PER_SEGMENT)
-    a, b = ends[pair_leaf, :, 0], ends[pair_leaf, :, 1]  # (P, 3, 3) this leaf's capsules
-    points = a[:, :, None] + s[None, None, :, None] * (b - a)[:, :, None]  # (P, 3, K, 3)
-    cover = radii[pair_leaf] + 0.5 * np.linalg.norm(b - a, axis=-1) / (POINTS_PER_SEGMENT - 1)
+    points, cover = _capsule_spheres(ends, radii, pair_leaf)  # this leaf's capsules
     other = around[pair_other]
     gap = np.full(points.shape[:3], np.inf)
     for c in range(3):  # each capsule of the other leaf
@@ -166,6 +163,20 @@ def _shapes(model: mujoco.MjModel,
     return middles, out
 
 
+def _capsule_spheres(ends: np.ndarray, radii: np.ndarray,
+                     leaf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Spheres along the capsules of leaves `leaf` (P,): centres (P, 3, K, 3) and radii (P, 3).
+
+    `POINTS_PER_SEGMENT` centres along each capsule, each sphere the capsule's radius plus half
+    their spacing, so together they hold the capsule.
+    """
+    s = np.linspace(0.0, 1.0, POINTS_PER_SEGMENT)
+    a, b = ends[leaf, :, 0], ends[leaf, :, 1]  # (P, 3, 3)
+    points = a[:, :, None] + s[None, None, :, None] * (b - a)[:, :, None]
+    spacing = np.linalg.norm(b - a, axis=-1) / (POINTS_PER_SEGMENT - 1)
+    return points, radii[leaf] + 0.5 * spacing
+
+
 def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distances [m] of `points` (..., 3) from segments a-b (broadcast, (..., 3) each)."""
     ab = b - a
@@ -206,12 +217,8 @@ def _touching(model: mujoco.MjModel, geoms: np.ndarray, pos: np.ndarray, mat: np
                           mat[pair_t, pair_geom], centres[pair_leaf])
     keep = gap < reach[pair_leaf] + margin + SLACK
     pair_geom, pair_t, pair_leaf = pair_geom[keep], pair_t[keep], pair_leaf[keep]
-    # Pass 3: spheres along the leaf's capsules, each a capsule's radius plus half its spacing.
-    s = np.linspace(0.0, 1.0, POINTS_PER_SEGMENT)
-    a, b = ends[pair_leaf, :, 0], ends[pair_leaf, :, 1]  # (P, 3, 3)
-    points = a[:, :, None] + s[None, None, :, None] * (b - a)[:, :, None]  # (P, 3, K, 3)
-    spacing = np.linalg.norm(b - a, axis=-1) / (POINTS_PER_SEGMENT - 1)
-    cover = radii[pair_leaf] + 0.5 * spacing  # (P, 3)
+    # Pass 3: spheres along the leaf's capsules.
+    points, cover = _capsule_spheres(ends, radii, pair_leaf)
     P = len(pair_leaf)
     K = 3 * POINTS_PER_SEGMENT
     gap = _shape_distance(model, np.repeat(geoms[pair_geom], K),
