@@ -302,6 +302,14 @@ def detection_of(leaf) -> LeafDetection:
                          tip=leaf.tip, n_points=200)
 
 
+def sure(detection: LeafDetection, shift=(0.0, 0.0, 0.0)) -> LeafDetection:
+    """The detection with a resolved stem end, moved by `shift` [m]."""
+    shift = np.asarray(shift, float)
+    return dataclasses.replace(detection, position=detection.position + shift,
+                               stem=detection.stem + shift, tip=detection.tip + shift,
+                               score=1.0)
+
+
 def reachable_detection(planning) -> LeafDetection:
     model, spec = planning
     return detection_of(leaf_at(model, spec, Q_FINAL))

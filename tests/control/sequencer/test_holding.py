@@ -15,6 +15,7 @@ from sequencer_fakes import (
     Scheduled,
     detection_of,
     far_detection,
+    sure,
 )
 
 from control.approach import LeafTarget
@@ -38,14 +39,6 @@ def wood_planner():
     return build_planner(box_tool)
 
 
-def sure(detection: LeafDetection, shift=(0.0, 0.0, 0.0)) -> LeafDetection:
-    """The detection with a resolved stem end, moved by `shift` [m]."""
-    shift = np.asarray(shift, float)
-    return dataclasses.replace(detection, position=detection.position + shift,
-                               stem=detection.stem + shift, tip=detection.tip + shift,
-                               score=1.0)
-
-
 def two_leaves(planning) -> tuple[LeafDetection, LeafDetection]:
     model, spec = planning
     q_b = Q_FINAL + np.array([0.12, 0.0, 0.0, 0.0, 0.0, 0.0])
@@ -57,12 +50,19 @@ def two_leaves(planning) -> tuple[LeafDetection, LeafDetection]:
 
 
 def run(planner, planning, captures, approach: str):
+    result, camera, _ = run_tool(planner, planning, captures, approach)
+    return result, camera
+
+
+def run_tool(planner, planning, captures, approach: str = "second_look"):
+    """As `run`, also returning the end-effector."""
     clock = FakeClock()
     camera = FakeCamera(clock)
     arm = FakeArm(clock, planning[1].q_home)
-    sequencer = Sequencer(camera, arm, FakeEndEffector(clock), clock, Scheduled(camera, captures),
-                          planner, SequencerConfig(approach=approach), Operator())
-    return sequencer.run(), camera
+    ee = FakeEndEffector(clock)
+    sequencer = Sequencer(camera, arm, ee, clock, Scheduled(camera, captures), planner,
+                          SequencerConfig(approach=approach), Operator())
+    return sequencer.run(), camera, ee
 
 
 def test_a_stale_target_is_captured_again_before_it_is_planned(wood_planner, planning):
@@ -199,17 +199,6 @@ def four_leaves(planning) -> list[LeafDetection]:
     leaves = [sure(detection_of(leaf_at(model, spec, Q_FINAL + np.array([dq, 0, 0, 0, 0, 0]))))
               for dq in (0.0, 0.04, 0.08, 0.12)]
     return sorted(leaves, key=lambda d: float(np.linalg.norm(d.position)))
-
-
-def run_tool(planner, planning, captures):
-    """As `run` with the second look, also returning the end-effector."""
-    clock = FakeClock()
-    camera = FakeCamera(clock)
-    arm = FakeArm(clock, planning[1].q_home)
-    ee = FakeEndEffector(clock)
-    sequencer = Sequencer(camera, arm, ee, clock, Scheduled(camera, captures), planner,
-                          SequencerConfig(approach="second_look"), Operator())
-    return sequencer.run(), camera, ee
 
 
 def test_a_blocked_view_is_cleared_and_captured_again(wood_planner, planning):

@@ -16,6 +16,7 @@ from sequencer_fakes import (
     Scheduled,
     ToolCamera,
     detection_of,
+    sure,
 )
 
 from control.approach import LeafTarget
@@ -28,13 +29,6 @@ from perception.leaf.types import LeafDetection
 @pytest.fixture(scope="module")
 def planner():
     return build_planner(box_tool)
-
-
-def sure(detection: LeafDetection, shift=(0.0, 0.0, 0.0)) -> LeafDetection:
-    shift = np.asarray(shift, float)
-    return dataclasses.replace(detection, position=detection.position + shift,
-                               stem=detection.stem + shift, tip=detection.tip + shift,
-                               score=1.0)
 
 
 def viewing_start(planner, detection: LeafDetection) -> np.ndarray:
