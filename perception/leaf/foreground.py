@@ -87,7 +87,8 @@ class ColorFilter:
             healthy range excepted), or None where discoloured tissue is not told apart.
         red_hue: (from, to) hues of healthy red-leaved crops [deg], wrapping through 0 (e.g.
             (320, 35)), or None for green crops only.
-        red_min_saturation: saturation a red leaf needs [0-1] (reddish soil is duller).
+        red_min_saturation: saturation a red leaf needs [0-1] (reddish soil is duller); it
+            holds on its own, below `min_saturation` as well as above it.
         scene_margin: healthy hues reach this far below the frame's median leaf hue [deg].
         scene_floor: the lowest healthy green hue in any scene [deg].
     """
@@ -122,7 +123,14 @@ class ColorFilter:
 SCENE_COLOR = ColorFilter()
 HSV_COLOR = ColorFilter(method="hsv")
 # Green and red lettuce in one bed: red leaves are healthy, so no hue is called discoloured.
-LETTUCE_COLOR = ColorFilter(red_hue=(320.0, 35.0), discoloured_hue=None)
+# Red lettuce is dull: on the Viewer cloud out2.ply (../shared/data/lettuce-realsense-ply, a frame
+# no benchmark scores) 48 % of the red-hued points within 0.75 m lie below saturation 0.40 (median
+# 0.41, 22 % at 0.25-0.40), so the general red floor (0.4, for reddish soil) cut red blades into
+# specks. Both lettuce
+# sets are hydroponic benches (no soil, their PROVENANCE.md), so red leaves need the saturation
+# green ones need; soil left in the cut lies on one smooth surface larger than any blade, which
+# the lettuce prior drops (`crops.py`).
+LETTUCE_COLOR = ColorFilter(red_hue=(320.0, 35.0), red_min_saturation=0.25, discoloured_hue=None)
 
 
 def hsv(colors: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -181,7 +189,8 @@ def classify_colors(colors: np.ndarray, color: ColorFilter) -> ColorClasses:
     if color.red_hue is not None:
         start, end = color.red_hue
         reddish = (hue >= start) | (hue <= end) if start > end else (hue >= start) & (hue <= end)
-        green |= vivid & reddish & (sat >= color.red_min_saturation)
+        # Red tissue has its own saturation floor, below or above the green one.
+        green |= reddish & (sat >= color.red_min_saturation) & (val >= color.min_value)
     discoloured = np.zeros(shape, bool)
     if color.discoloured_hue is not None:
         low, high = color.discoloured_hue

@@ -55,6 +55,23 @@ def test_a_long_blade_on_one_surface_is_never_cut_for_its_length(oversize, count
         assert found[0].dimensions[0] > 0.25 and bool(found[0].flags) == flagged
 
 
+# RGB of HSV (10 deg, 0.30, 0.40): the dull red of the red heads in the Viewer clouds.
+DULL_RED = (102, 77, 71)
+
+
+def test_a_dull_red_blade_is_a_lettuce_leaf_and_no_avocado_leaf():
+    T = lc.frame_from(np.array([0.0, 0.0, 0.4]), np.array([1.0, 0.3, 0.0]),
+                      np.array([0.0, 0.0, -1.0]))
+    blade = lc.Leaf(T, length=0.10, width=0.07, droop=2.0, fold=4.0, petiole=0.0,
+                    color=DULL_RED)
+    frame = lc.render(lc.Scene(leaves=[blade]), seed=0)
+    lettuce = detect_leaves(frame.points, frame.colors, DetectorConfig.for_crop("lettuce"))
+    assert len(lettuce) == 1
+    assert lettuce[0].dimensions[0] == pytest.approx(0.10, abs=0.015)
+    assert np.linalg.norm(lettuce[0].position - blade.center) < 0.01
+    assert detect_leaves(frame.points, frame.colors, DetectorConfig()) == []
+
+
 def test_presets_are_named_and_documented():
     assert set(CROPS) == {"avocado", "lettuce", "maize"}
     assert all(prior.name == name for name, prior in CROPS.items())

@@ -7,7 +7,13 @@ import leaf_clouds as lc
 import numpy as np
 import pytest
 
-from perception.leaf.foreground import HSV_COLOR, LETTUCE_COLOR, SCENE_COLOR, classify_colors
+from perception.leaf.foreground import (
+    HSV_COLOR,
+    LETTUCE_COLOR,
+    SCENE_COLOR,
+    ColorFilter,
+    classify_colors,
+)
 from perception.leaf.readers.conventions import bgr_suspected, choose_frame
 from perception.leaf.readers.headers import CloudFileError
 from perception.leaf.readers.images import check_pair, parse_intrinsics, read_pair
@@ -38,7 +44,23 @@ def test_red_leaved_crops_are_a_preset():
     red = _hsv(8.0, 0.65, 0.45)
     assert not classify_colors(red, SCENE_COLOR).green.any()
     assert classify_colors(red, LETTUCE_COLOR).green.all()
-    assert not classify_colors(_hsv(8.0, 0.3, 0.7), LETTUCE_COLOR).green.any()  # dull soil
+    soil_floor = ColorFilter(red_hue=(320.0, 35.0))  # the general red floor, 0.4
+    assert not classify_colors(_hsv(8.0, 0.3, 0.7), soil_floor).green.any()  # dull soil
+
+
+def test_dull_red_lettuce_passes_the_lettuce_filter_only():
+    dull = _hsv(12.0, 0.3, 0.4)  # the red heads of the Viewer clouds: saturation 0.25-0.40
+    assert classify_colors(dull, LETTUCE_COLOR).green.all()
+    assert not classify_colors(dull, SCENE_COLOR).green.any()
+    assert not classify_colors(dull, ColorFilter(red_hue=(320.0, 35.0))).green.any()
+    assert not classify_colors(_hsv(12.0, 0.15, 0.4), LETTUCE_COLOR).green.any()  # greyish
+
+
+def test_a_red_floor_below_the_green_one_holds_for_red_only():
+    low = ColorFilter(red_hue=(320.0, 35.0), red_min_saturation=0.15)
+    assert classify_colors(_hsv(350.0, 0.18, 0.5), low).green.all()
+    assert not classify_colors(_hsv(90.0, 0.18, 0.5), low).green.any()  # green keeps 0.25
+    assert not classify_colors(_hsv(350.0, 0.5, 0.03), low).green.any()  # too dark
 
 
 def test_frames_are_detected_from_the_header_or_the_points():
