@@ -33,7 +33,14 @@ from perception.leaf.readers.recordings import (
     read_frames,
     read_pairs,
 )
-from perception.leaf.scoring.labelled import owner_in_image, owners_by_points, rasterize, tally
+from perception.leaf.readers.views import side_view
+from perception.leaf.scoring.labelled import (
+    IGNORE,
+    owner_in_image,
+    owners_by_points,
+    rasterize,
+    tally,
+)
 from perception.leaf.scoring.overlay import draw_detections, render_cloud
 
 LABELS = Path(__file__).resolve().parent / "labels" / "lettuce.json"
@@ -46,6 +53,11 @@ D435_COLOUR_K = "615,615,320,240"
 D435_DISTANCE = 2.1  # [m] the camera above the bed (PROVENANCE.md)
 TOMATO_LEAVES = "3-6x9-17"  # cotyledons' typical width x length [mm], as explicit ranges
 FIT_LIMIT = 0.3  # [s] the goal for the fit and split stage of a frame
+# The seedlings seen from the side by the wrist camera: 0.35 m from the stem, in the near band
+# (0.2-0.5 m) the detector's defaults are made for, from four sides.
+SIDE_DISTANCE = 0.35  # [m]
+SIDE_AZIMUTHS = (0.0, 90.0, 180.0, 270.0)  # [deg] about the scan's vertical axis
+SCORES = ("leaves", "found", "duplicates", "false_positives", "on_stalk")
 
 
 @dataclass(frozen=True)
@@ -232,11 +244,55 @@ def maize(folder: Path, out: Path | None) -> dict:
                                table[:, 3].astype(np.int64), list(range(2, 10)), {1}, config,
                                out, "maize_plant_13")
     seedlings = [plants[f"seedling {p}"]["score"] for p in ("19", "20")]
+    sides = {p: side_views(folder, p, config, out) for p in ("19", "20")}
     records = [p["record"] for p in plants.values()]
+    records += [v["record"] for views in sides.values() for v in views]
     return {"crop": "maize", "plants": plants, **_times(records),
-            "seedlings": {key: sum(s[key] for s in seedlings)
-                          for key in ("leaves", "found", "duplicates", "false_positives",
-                                      "on_stalk")}}
+            "seedlings": {key: sum(s[key] for s in seedlings) for key in SCORES},
+            "side_views": {"distance": SIDE_DISTANCE, "azimuths": list(SIDE_AZIMUTHS),
+                           "per_view": {p: views for p, views in sides.items()},
+                           "found_from_any_side": sum(_found_from_any(v) for v in sides.values()),
+                           **_side_totals([v for views in sides.values() for v in views])}}
+
+
+def side_views(folder: Path, plant: str, config: DetectorConfig, out: Path | None) -> list[dict]:
+    """A seedling seen from `SIDE_AZIMUTHS` at `SIDE_DISTANCE`, each view scored on its own.
+
+    A leaf counts in a view when the view sees at least `min_cluster_points` of its points;
+    a detection on a leaf seen less than that counts neither way.
+    """
+    points, labels = _seedling_labels(folder, plant)
+    _, colors = read_cloud(folder / f"15.2.23_{plant}_labeled.ply")
+    views = []
+    for azimuth in SIDE_AZIMUTHS:
+        view = side_view(points, azimuth, SIDE_DISTANCE)
+        seen = labels[view.index]
+        counts = np.bincount(seen, minlength=5)
+        leaves = [k for k in (1, 2, 3, 4) if counts[k] >= config.min_cluster_points]
+        seen = np.where((seen > 0) & ~np.isin(seen, leaves), IGNORE, seen)
+        rgb = colors[view.index] if colors is not None else None
+        found, record = _detect(InputFrame(0, None, view.points, rgb), config)
+        score = tally(owners_by_points(found, view.points, seen) if found else [],
+                      [d.n_points for d in found], leaves, {0}).to_dict()
+        K, image = render_cloud(view.points, rgb)
+        record.update(file=f"15.2.23_{plant}_labeled.ply", azimuth=azimuth,
+                      overlay=_draw(out, f"maize_seedling_{plant}_side_{azimuth:.0f}", image,
+                                    found, K))
+        views.append({"azimuth": azimuth, "visible_leaves": leaves, "score": score,
+                      "record": record})
+    return views
+
+
+def _found_from_any(views: list[dict]) -> int:
+    """The leaves of one plant that at least one of its views found."""
+    return len({k for v in views for k, n in v["score"]["per_leaf"].items() if n})
+
+
+def _side_totals(views: list[dict]) -> dict:
+    """The side views' scores summed, and the views that found every leaf they saw."""
+    totals = {key: sum(v["score"][key] for v in views) for key in SCORES}
+    complete = sum(v["score"]["found"] == v["score"]["leaves"] for v in views)
+    return {"views": len(views), "views_complete": complete, **totals}
 
 
 def tomato(folder: Path, out: Path | None) -> dict:
@@ -301,6 +357,22 @@ def _time_line(name: str, s: dict) -> str:
             f"{s['frames_over_limit']} frame(s) over {1000 * FIT_LIMIT:.0f} ms")
 
 
+def _side_lines(side: dict) -> list[str]:
+    """The seedlings' side views as text."""
+    lines = [f"  seedlings from {len(side['azimuths'])} sides at {side['distance']:.2f} m: "
+             f"{side['found']} of {side['leaves']} leaves seen, {side['duplicates']} duplicates, "
+             f"{side['false_positives']} false positives, {side['on_stalk']} on the stems; "
+             f"{side['views_complete']} of {side['views']} views found every leaf they saw, "
+             f"{side['found_from_any_side']} leaves found from at least one side"]
+    for plant, views in side["per_view"].items():
+        lines.append(f"    seedling {plant}: " + ", ".join(
+            f"{v['azimuth']:.0f}° {v['score']['found']}/{v['score']['leaves']}"
+            + (f" ({v['score']['duplicates']} dup, {v['score']['on_stalk']} stem)"
+               if v['score']['duplicates'] or v['score']['on_stalk'] else "")
+            for v in views))
+    return lines
+
+
 def format_result(result: dict) -> str:
     """The printed text of a `run` result."""
     lines = [f"real data in {result['data']}"]
@@ -318,6 +390,8 @@ def format_result(result: dict) -> str:
             seed = s["seedlings"]
             lines.append(f"  seedlings together: {seed['found']} of {seed['leaves']} leaves, "
                          f"{seed['duplicates']} duplicates, {seed['on_stalk']} on the stems")
+        if "side_views" in s:
+            lines += _side_lines(s["side_views"])
         for crop, scans in s.get("crops", {}).items():
             for scan, p in scans.items():
                 lines.append(_score_line(f"{scan}, crop {crop}", p["score"]))
