@@ -39,3 +39,18 @@ def test_the_view_is_level_with_up_as_minus_y():
 def test_bad_views_are_named(points, distance, words):
     with pytest.raises(ValueError, match=words):
         side_view(points, 0.0, distance)
+
+
+@pytest.mark.slow
+def test_a_real_seedling_shows_each_leaf_from_some_side_and_no_side_shows_all_of_it():
+    from benchmarks.perception.real_data import DEFAULT_DATA, SIDE_AZIMUTHS, SIDE_DISTANCE
+    from benchmarks.perception.real_data import _seedling_labels as seedling_labels
+
+    folder = DEFAULT_DATA / "maize-polycam"
+    if not folder.is_dir():
+        pytest.skip(f"real data absent: no {folder} (../shared/data beside the repository)")
+    points, labels = seedling_labels(folder, "19")
+    seen = [side_view(points, a, SIDE_DISTANCE).index for a in SIDE_AZIMUTHS]
+    assert all(0.1 * len(points) < len(s) < 0.7 * len(points) for s in seen)
+    for leaf in (1, 2, 3, 4):
+        assert max(np.count_nonzero(labels[s] == leaf) for s in seen) >= 20
