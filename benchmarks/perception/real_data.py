@@ -2,7 +2,9 @@
 
 Each set is read as `leaftwin perceive` reads it (no manual conversion) with its crop preset,
 and scored against labels: the maize and tomato sets' own per-point labels, and our hand labels
-of the visible lettuce blades (benchmarks/perception/labels/lettuce.json).
+of the visible lettuce blades (benchmarks/perception/labels/lettuce.json). The maize seedlings are
+also seen as the wrist camera would see them from four sides (`perception.leaf.readers.views`),
+each view scored on the leaves it shows.
 `run(RealDataConfig)` returns a JSON-ready dict with, per set, the leaves found, duplicates,
 false positives, detections on stalks, time per frame (median and worst) and the settings used,
 and draws PNG overlays; `leaftwin real-data` prints and writes it.
