@@ -100,6 +100,10 @@ class DetectorConfig:
             (`blades/partial.py`).
         normal_sign: "camera" turns the normal toward the camera; "fold" picks the side the blade
             halves fold up to (the leaf's upper side), falling back to "camera" when unsure.
+        plant_down: direction of gravity in the camera frame [-], where the strap splitter
+            finds a plant's base (its point farthest along it): (0, 0, 1), the deepest point,
+            for a camera looking down on the plant; (0, 1, 0), the lowest, for a level camera
+            beside it.
     """
 
     cut: DepthCut = DepthCut()
@@ -141,6 +145,7 @@ class DetectorConfig:
     rejoin: bool = True
     partial: bool = True
     normal_sign: str = "fold"
+    plant_down: tuple[float, float, float] = (0.0, 0.0, 1.0)
 
     def __post_init__(self) -> None:
         owner = "DetectorConfig"
@@ -156,6 +161,11 @@ class DetectorConfig:
         ), allow_zero=False)
         check_positive(owner, self, ("voxel_size", "max_discoloured_share", "thickness_noise",
                                      "cut_margin"), allow_zero=True)
+        down = self.plant_down
+        if (len(down) != 3 or not all(math.isfinite(v) for v in down)
+                or math.hypot(*down) == 0.0):
+            raise ValueError(f"DetectorConfig.plant_down must be 3 finite numbers, not all 0; "
+                             f"got {down!r}")
         if self.outlier_radius > self.eps:
             raise ValueError("DetectorConfig.outlier_radius must be <= eps (one neighbour search)")
         for name in ("outlier_min_neighbors", "outlier_k", "min_points", "min_cluster_points",

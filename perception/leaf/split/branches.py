@@ -1,7 +1,8 @@
 """A plant cut into its branches by following the geodesic distance from the plant's base.
 
 A maize plant or a seedling is one connected cloud: a stalk or stem with leaves leaving it. The
-geodesic distance from the base (the point farthest from a camera above the plant), cut into
+geodesic distance from the base (the point farthest from a camera above the plant, the lowest
+for a level camera beside it: `DetectorConfig.plant_down`), cut into
 bands, splits the cloud where it branches: each band's connected pieces are the nodes of a tree
 (a Reeb graph of the distance). Where a node has two or more large branches, each starts a new
 segment; a segment with no branch of its own is a leaf candidate (leaves do not branch), the
@@ -107,12 +108,12 @@ def _unit(to: np.ndarray, start: np.ndarray) -> np.ndarray:
     return step / max(float(np.linalg.norm(step)), 1e-12)
 
 
-def _geodesic(points: np.ndarray, pairs: np.ndarray) -> np.ndarray:
-    """(N,) graph distance of every point from the deepest one (largest z) [m]."""
+def _geodesic(points: np.ndarray, pairs: np.ndarray, down: np.ndarray) -> np.ndarray:
+    """(N,) graph distance of every point from the one farthest along `down` (3,) [m]."""
     n = len(points)
     length = np.linalg.norm(points[pairs[:, 0]] - points[pairs[:, 1]], axis=1)
     graph = coo_matrix((length, (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr()
-    return np.asarray(dijkstra(graph, directed=False, indices=int(np.argmax(points[:, 2]))))
+    return np.asarray(dijkstra(graph, directed=False, indices=int(np.argmax(points @ down))))
 
 
 def _nodes(band: np.ndarray, pairs: np.ndarray, reached: np.ndarray) -> np.ndarray:
@@ -141,21 +142,24 @@ def _parents(node: np.ndarray, band: np.ndarray, pairs: np.ndarray, n_nodes: int
 
 
 def follow_branches(points: np.ndarray, pairs: np.ndarray, band_width: float,
-                    min_points: int, min_length: float) -> Branches:
+                    min_points: int, min_length: float,
+                    down: tuple[float, float, float] = (0.0, 0.0, 1.0)) -> Branches:
     """Cuts one connected plant into branches (see the module docstring).
 
     Args:
-        points: (N, 3) the plant, camera frame with the camera above it [m].
+        points: (N, 3) the plant, camera frame [m].
         pairs: (E, 2) its radius graph; every edge shorter than `band_width`.
         band_width: width of the geodesic distance bands [m].
         min_points: a branch with fewer points is a bump, not a branch [-].
         min_length: a branch shorter than this (geodesically), or than BUMP_RADII times the
             radius of the piece it leaves, is a bump [m].
+        down: the direction of the plant's base in the camera frame [-]: the base is the
+            point farthest along it ((0, 0, 1), the deepest point, for a camera above).
 
     Returns:
         The branches.
     """
-    distance = _geodesic(points, pairs)
+    distance = _geodesic(points, pairs, np.asarray(down, float))
     reached = np.isfinite(distance)
     band = np.where(reached, np.floor(np.nan_to_num(distance, posinf=0.0) / band_width), -1)
     band = band.astype(np.int64)

@@ -100,14 +100,15 @@ def strap_leaves(points: np.ndarray, pairs: np.ndarray,
     """The strap leaves of one cluster, a plant or a lone leaf (see the module docstring).
 
     Args:
-        points: (N, 3) the cluster, camera frame with the camera above the plant [m].
+        points: (N, 3) the cluster, camera frame (`config.plant_down` says where the plant's
+            base lies) [m].
         pairs: (E, 2) its radius graph, edges no longer than `config.eps`.
         config: the branch sizes (`min_cluster_points`, the prior's shortest leaf) and the
             leaf filters.
     """
     band = BAND_PER_EPS * config.eps
     branches = follow_branches(points, pairs, band, config.min_cluster_points,
-                               MIN_BRANCH * config.leaf.length[0])
+                               MIN_BRANCH * config.leaf.length[0], config.plant_down)
     leaf = branches.leaves(points)
     axis = np.flatnonzero(leaf < 0)
     axis_tree = cKDTree(points[axis]) if len(axis) else None

@@ -2,10 +2,12 @@
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from perception.leaf import DetectorConfig, detect_leaves, detect_leaves_traced
 from perception.leaf.readers.conventions import choose_frame
 from perception.leaf.scoring.labelled import owners_by_points, tally
+from perception.leaf.split.branches import follow_branches
 
 
 def _plant(rng, leaves=3, length=0.30, width=0.03, step=0.002):
@@ -73,3 +75,22 @@ def test_the_splitter_stops_at_its_limits_and_reports_them(limit, key):
     _, frame = lc.whorl_frame(0)
     trace = detect_leaves_traced(frame.points, frame.colors, DetectorConfig().with_(**limit))
     assert any(key in k for k in trace.capped)
+
+
+def test_the_plant_base_is_where_gravity_points():
+    # A level camera's view (y down) of a stem 12 cm tall and a leaf leaving its top backwards.
+    stem = np.column_stack([np.zeros(60), np.linspace(0.0, 0.12, 60), np.full(60, 0.4)])
+    leaf = np.column_stack([np.zeros(60), np.zeros(60), np.linspace(0.402, 0.52, 60)])
+    points = np.vstack([stem, leaf])
+    pairs = cKDTree(points).query_pairs(0.0035, output_type="ndarray")
+    level = follow_branches(points, pairs, 0.004, 5, 0.01, down=(0.0, 1.0, 0.0))
+    assert int(np.argmin(level.distance)) == 59  # the stem's foot
+    assert level.distance[119] == pytest.approx(0.12 + 0.12, abs=0.005)
+    above = follow_branches(points, pairs, 0.004, 5, 0.01)  # a camera above: the deepest
+    assert int(np.argmin(above.distance)) == 119
+
+
+@pytest.mark.parametrize("down", [(0.0, 0.0, 0.0), (0.0, float("nan"), 1.0), (1.0, 0.0)])
+def test_a_bad_gravity_direction_is_named(down):
+    with pytest.raises(ValueError, match="plant_down"):
+        DetectorConfig(plant_down=down)
