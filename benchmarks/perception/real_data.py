@@ -261,10 +261,12 @@ def side_views(folder: Path, plant: str, config: DetectorConfig, out: Path | Non
     """A seedling seen from `SIDE_AZIMUTHS` at `SIDE_DISTANCE`, each view scored on its own.
 
     A leaf counts in a view when the view sees at least `min_cluster_points` of its points;
-    a detection on a leaf seen less than that counts neither way.
+    a detection on a leaf seen less than that counts neither way. The camera is level, so the
+    plant's base is its lowest point (`plant_down`), as a wrist camera's pose would say.
     """
     points, labels = _seedling_labels(folder, plant)
     _, colors = read_cloud(folder / f"15.2.23_{plant}_labeled.ply")
+    config = config.with_(plant_down=(0.0, 1.0, 0.0))  # the view is level: down is +y
     views = []
     for azimuth in SIDE_AZIMUTHS:
         view = side_view(points, azimuth, SIDE_DISTANCE)

@@ -54,3 +54,29 @@ def test_a_real_seedling_shows_each_leaf_from_some_side_and_no_side_shows_all_of
     assert all(0.1 * len(points) < len(s) < 0.7 * len(points) for s in seen)
     for leaf in (1, 2, 3, 4):
         assert max(np.count_nonzero(labels[s] == leaf) for s in seen) >= 20
+
+
+@pytest.mark.slow
+def test_a_real_seedling_from_the_side_is_followed_from_its_lowest_point():
+    from benchmarks.perception.real_data import DEFAULT_DATA, SIDE_AZIMUTHS, SIDE_DISTANCE
+    from benchmarks.perception.real_data import _seedling_labels as seedling_labels
+    from perception.leaf import DetectorConfig, detect_leaves
+    from perception.leaf.scoring.labelled import owners_by_points, tally
+
+    folder = DEFAULT_DATA / "maize-polycam"
+    if not folder.is_dir():
+        pytest.skip(f"real data absent: no {folder} (../shared/data beside the repository)")
+    above = DetectorConfig.for_crop("maize")  # the base is the deepest point
+    level = above.with_(plant_down=(0.0, 1.0, 0.0))
+    scores: dict[str, list] = {"above": [], "level": []}
+    for plant in ("19", "20"):
+        points, labels = seedling_labels(folder, plant)
+        for azimuth in SIDE_AZIMUTHS:
+            view = side_view(points, azimuth, SIDE_DISTANCE)
+            for name, config in (("above", above), ("level", level)):
+                found = detect_leaves(view.points, None, config)
+                owners = owners_by_points(found, view.points, labels[view.index]) if found else []
+                scores[name].append(tally(owners, [d.n_points for d in found], [1, 2, 3, 4], {0}))
+    found = {name: sum(s.found for s in v) for name, v in scores.items()}
+    assert found["level"] >= found["above"] + 3  # 25 and 21 of 32 when measured
+    assert sum(s.on_stalk for s in scores["level"]) == 0
