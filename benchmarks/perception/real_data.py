@@ -60,6 +60,7 @@ FIT_LIMIT = 0.3  # [s] the goal for the fit and split stage of a frame
 SIDE_DISTANCE = 0.35  # [m]
 SIDE_AZIMUTHS = (0.0, 90.0, 180.0, 270.0)  # [deg] about the scan's vertical axis
 SCORES = ("leaves", "found", "duplicates", "false_positives", "on_stalk")
+SEEDLING_LEAVES = [1, 2, 3, 4]  # the seedlings' leaf labels (their `_leaf_k.ply` files)
 
 
 @dataclass(frozen=True)
@@ -221,32 +222,36 @@ def _from_the_side(points: np.ndarray):
     return lambda p: p @ R.T + t
 
 
-def _seedling_labels(folder: Path, plant: str) -> tuple[np.ndarray, np.ndarray]:
-    """A seedling's points and labels: leaf k from its `_leaf_k.ply` subset, 0 the stem."""
-    points, _ = read_cloud(folder / f"15.2.23_{plant}_labeled.ply")
+def _seedling_labels(folder: Path,
+                     plant: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """A seedling's points, labels and colours (None where the scan has none).
+
+    Leaf k's label comes from its `_leaf_k.ply` subset; 0 is the stem.
+    """
+    points, colors = read_cloud(folder / f"15.2.23_{plant}_labeled.ply")
     labels = np.zeros(len(points), np.int64)
     tree = cKDTree(points)
     for path in sorted(folder.glob(f"15.2.23_{plant}_leaf_*.ply")):
         leaf, _ = read_cloud(path)
         labels[tree.query(leaf)[1]] = int(path.stem.rsplit("_", 1)[1])
-    return points, labels
+    return points, labels, colors
 
 
 def maize(folder: Path, out: Path | None) -> dict:
     """Seedlings 19 and 20 (4 leaves each) and plant 13 (8 strap leaves and a stalk)."""
     config = DetectorConfig.for_crop("maize")
-    plants = {}
+    plants, sides = {}, {}
     for plant in ("19", "20"):
-        points, labels = _seedling_labels(folder, plant)
+        points, labels, colors = _seedling_labels(folder, plant)
         plants[f"seedling {plant}"] = _scan(folder / f"15.2.23_{plant}_labeled.ply", points,
-                                            labels, [1, 2, 3, 4], {0}, config, out,
+                                            labels, SEEDLING_LEAVES, {0}, config, out,
                                             f"maize_seedling_{plant}")
+        sides[plant] = side_views(plant, points, labels, colors, config, out)
     table = np.loadtxt(folder / "28.2.23_13_edited_no_rgb_labeled.txt")
     plants["plant 13"] = _scan(folder / "28.2.23_13_edited.txt", table[:, :3],
                                table[:, 3].astype(np.int64), list(range(2, 10)), {1}, config,
                                out, "maize_plant_13")
     seedlings = [plants[f"seedling {p}"]["score"] for p in ("19", "20")]
-    sides = {p: side_views(folder, p, config, out) for p in ("19", "20")}
     records = [p["record"] for p in plants.values()]
     records += [v["record"] for views in sides.values() for v in views]
     return {"crop": "maize", "plants": plants, **_times(records),
@@ -257,22 +262,23 @@ def maize(folder: Path, out: Path | None) -> dict:
                            **_side_totals([v for views in sides.values() for v in views])}}
 
 
-def side_views(folder: Path, plant: str, config: DetectorConfig, out: Path | None) -> list[dict]:
+def side_views(plant: str, points: np.ndarray, labels: np.ndarray, colors: np.ndarray | None,
+               config: DetectorConfig, out: Path | None) -> list[dict]:
     """A seedling seen from `SIDE_AZIMUTHS` at `SIDE_DISTANCE`, each view scored on its own.
+
+    `points`, `labels` and `colors` are its scan's (`_seedling_labels`), `plant` its name.
 
     A leaf counts in a view when the view sees at least `min_cluster_points` of its points;
     a detection on a leaf seen less than that counts neither way. The camera is level, so the
     plant's base is its lowest point (`plant_down`), as a wrist camera's pose would say.
     """
-    points, labels = _seedling_labels(folder, plant)
-    _, colors = read_cloud(folder / f"15.2.23_{plant}_labeled.ply")
     config = config.with_(plant_down=(0.0, 1.0, 0.0))  # the view is level: down is +y
     views = []
     for azimuth in SIDE_AZIMUTHS:
         view = side_view(points, azimuth, SIDE_DISTANCE)
         seen = labels[view.index]
-        counts = np.bincount(seen, minlength=5)
-        leaves = [k for k in (1, 2, 3, 4) if counts[k] >= config.min_cluster_points]
+        leaves = [k for k in SEEDLING_LEAVES
+                  if np.count_nonzero(seen == k) >= config.min_cluster_points]
         seen = np.where((seen > 0) & ~np.isin(seen, leaves), IGNORE, seen)
         rgb = colors[view.index] if colors is not None else None
         found, record = _detect(InputFrame(0, None, view.points, rgb), config)

@@ -49,7 +49,7 @@ def test_a_real_seedling_shows_each_leaf_from_some_side_and_no_side_shows_all_of
     folder = DEFAULT_DATA / "maize-polycam"
     if not folder.is_dir():
         pytest.skip(f"real data absent: no {folder} (../shared/data beside the repository)")
-    points, labels = seedling_labels(folder, "19")
+    points, labels, _ = seedling_labels(folder, "19")
     seen = [side_view(points, a, SIDE_DISTANCE).index for a in SIDE_AZIMUTHS]
     assert all(0.1 * len(points) < len(s) < 0.7 * len(points) for s in seen)
     for leaf in (1, 2, 3, 4):
@@ -70,7 +70,7 @@ def test_a_real_seedling_from_the_side_is_followed_from_its_lowest_point():
     level = above.with_(plant_down=(0.0, 1.0, 0.0))
     scores: dict[str, list] = {"above": [], "level": []}
     for plant in ("19", "20"):
-        points, labels = seedling_labels(folder, plant)
+        points, labels, _ = seedling_labels(folder, plant)
         for azimuth in SIDE_AZIMUTHS:
             view = side_view(points, azimuth, SIDE_DISTANCE)
             for name, config in (("above", above), ("level", level)):
