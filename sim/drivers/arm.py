@@ -6,7 +6,9 @@ The actuators are limited to the j2n6s300's joint torques (the asset's `forceran
 contact monitor (`sim.drivers.contact`) it feels contact as the real arm's torque sensors do:
 when the external torques or the force at the tool they imply pass the thresholds, the arm
 stops where it is, holds there for `CONTACT_HOLD` while the contact relaxes (the servos stop
-pushing, so the contact's own spring pushes the arm back off it), and `follow` reports a
+pushing, so the contact's own spring pushes the arm back off it; a contact that presses past
+the thresholds while it holds, a bent twig springing back, moves the arm with it instead of
+pressing harder against the held servos), and `follow` reports a
 contact fault, a `FollowResult` whose reason starts with `control.interfaces.ARM_CONTACT`
 ('arm_contact: 23.4 N at the tool (limit 20.0 N)'), with the monitor's estimate of the force
 on the tool at the stop in the arm's base frame (`FollowResult.contact_force`), the direction
@@ -134,10 +136,25 @@ class SimArm:
             fault = monitor.fault(reading, start)
             if fault:
                 self.stop()
-                self.world.sleep(CONTACT_HOLD)
+                self._hold(monitor)
                 return FollowResult(False, _worst(measured[: k + 1], q_ref),
                                     self.joint_positions(), fault, self._in_base(reading.force))
         return FollowResult(True, _worst(measured, q_ref), self.joint_positions())
+
+    def _hold(self, monitor: ContactMonitor) -> None:
+        """Holds where a contact stopped the arm for `CONTACT_HOLD`, giving way past the limit.
+
+        The monitor reads on while the arm holds, as the arm's torque sensors do: while the
+        contact presses past the thresholds (a bent twig springing back onto the stopped tool),
+        the servos' targets follow the measured angles and speeds (the velocity feed-forward
+        cancels their damping), so they neither push back nor brake and the arm moves with the
+        contact; once it presses less, the arm holds where it has got to.
+        """
+        data, ctrl, qpos, dofs = self.data, self.ctrl_index, self.qpos_index, self.dof_index
+        for _ in range(int(round(CONTACT_HOLD / self.model.opt.timestep))):
+            self.world.step()
+            if monitor.fault(monitor.read(data)):
+                data.ctrl[ctrl] = data.qpos[qpos] + self._feedforward * data.qvel[dofs]
 
     def _in_base(self, force_world: np.ndarray) -> np.ndarray:
         """(3,) a world-frame force [N] in the arm's base frame."""
