@@ -38,6 +38,38 @@ def _wall_in_the_way() -> tuple[mujoco.MjModel, mujoco.MjData]:
     return model, data
 
 
+def _branch_swaying_in(speed: float) -> World:
+    """The arm at home with a block of wood moving at `speed` [m/s] against the wrist's swing.
+
+    The wood is a mocap body (moved by the world's hook: kinematic, no give), where the wrist
+    passes 0.7 rad into the swing at time 0.
+    """
+    root = mjcf.from_path(str(ARM_XML))
+    probe = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
+    data = mujoco.MjData(probe)
+    wrist = probe.geom("link_6_collision").id
+
+    def wrist_at(swing: float) -> np.ndarray:
+        data.qpos[:] = probe.key("home").qpos + swing * SWING
+        mujoco.mj_kinematics(probe, data)
+        return data.geom_xpos[wrist].copy()
+
+    centre = wrist_at(0.7)
+    against = wrist_at(0.69) - wrist_at(0.71)
+    against /= np.linalg.norm(against)
+    branch = root.worldbody.add("body", name="branch", mocap=True, pos=centre)
+    branch.add("geom", name="wood", type="box", size=[0.03, 0.03, 0.03],
+               contype=collision.WOOD_CONTYPE, conaffinity=collision.WOOD_CONAFFINITY)
+    model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    mujoco.mj_forward(model, data)
+    world = World(model, data)
+    world.add_hook(before=lambda w: w.data.mocap_pos.__setitem__(
+        0, centre + against * speed * w.data.time))
+    return world
+
+
 def _net_force_on_arm(model, data) -> float:
     """The magnitude of the wood's net contact force on the arm [N] (mj_contactForce)."""
     wood = model.geom("wood").id
@@ -98,6 +130,23 @@ def test_the_monitor_stops_the_arm_at_its_threshold_plus_one_step(speed):
     arm.world.step(500)  # held where it stopped: the push relaxes, nothing builds up
     assert max(forces[stop + 1:]) <= forces[stop] + 1.0
     assert forces[-1] < 0.5 * LIMIT
+
+
+def test_a_branch_pressing_on_the_stopped_arm_moves_it_instead_of_loading_it():
+    # A branch swaying in at 0.1 m/s presses on after the stop; an arm that held stiffly
+    # against it took about 37 N from it during the hold.
+    world = _branch_swaying_in(0.1)
+    arm = SimArm(world, joint_names=JOINTS, contact_force=LIMIT, contact_site="attachment_site")
+    forces: list[float] = []
+    world.add_hook(after=lambda w: forces.append(_net_force_on_arm(w.model, w.data)))
+    q0 = arm.joint_positions()
+    result = arm.follow(_swing(arm, q0, q0 + SWING, 0.2))
+    assert result.contact_fault, result.reason
+    stop = len(forces) - 1 - int(round(CONTACT_HOLD / world.timestep))
+    assert forces[stop] > 0.5 * LIMIT
+    step = forces[stop] - forces[stop - 1]
+    assert max(forces[stop + 1:]) > 0.9 * LIMIT  # the branch pressed on the held arm
+    assert max(forces[stop + 1:]) <= LIMIT + max(step, 0.0) + 1.0
 
 
 def test_after_the_fault_the_arm_can_back_out_of_the_contact():
