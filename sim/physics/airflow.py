@@ -8,6 +8,11 @@ a leaf's swing (4-12 Hz), so they are recomputed every `UPDATE_PERIOD` and held 
 held force is capped at what would bring the box to the air's speed within that period, so
 fast air on a light blade cannot overshoot (an explicit drag would go unstable there).
 
+A field may carry free blades at most at a speed limit (`Air.add`; the purge's blast in the
+tool's cavity, `sim.physics.suction.SPEED_LIMIT`): where it blows faster, the drag on a severed
+leaf's box is re-solved every physics step and capped at what brings the box to the limited air
+within that step. A hinged leaf is held by its petiole, so its drag is left whole.
+
 Skin friction coefficient: Blasius' laminar flat plate at the blade's Reynolds number
 (u L / nu ~ 10^3-10^4): 1.328 / sqrt(Re) ~ 0.013-0.04 per face, so C_f = 0.05 for both faces
 (reconstruction).
@@ -17,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import mujoco
 import numpy as np
 
 from sim.leaves import LeafRegistry
@@ -53,6 +59,10 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                             a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]])
 
 
+def _constant(value: float) -> Callable[[], float]:
+    return lambda: value
+
+
 class Air:
     """Drag of the sum of some air fields on the blades of the hinged and severed leaves."""
 
@@ -61,15 +71,29 @@ class Air:
         self.world, self.leaves = world, leaves
         self.density, self.drag_coefficient = density, drag_coefficient
         self.fields: list[AirField] = []
+        self.limits: list[Callable[[], float]] = []  # [m/s] each field's limit now
         self._next = 0.0
         self._bodies = np.zeros(0, dtype=int)
         self._wrench = np.zeros((0, 6))
         self._version = -1
         world.add_hook(before=self._before, on_reset=self._reset)
 
-    def add(self, field: AirField) -> None:
-        """Adds a field; the air's velocity is the sum of all."""
+    def add(self, field: AirField, speed_limit: float | Callable[[], float] = np.inf) -> None:
+        """Adds a field; the air's velocity is the sum of all.
+
+        Args:
+            field: the air field.
+            speed_limit: where this field blows, the air carries a severed leaf's blade no
+                faster [m/s]; a function of nothing for a limit that changes (asked at each
+                update).
+        """
+        if not callable(speed_limit):
+            if not speed_limit > 0:
+                raise ValueError(f"an air field's speed limit must be > 0 m/s, got "
+                                 f"{speed_limit}")
+            speed_limit = _constant(float(speed_limit))
         self.fields.append(field)
+        self.limits.append(speed_limit)
 
     def _reset(self) -> None:
         self._next, self._bodies, self._version = 0.0, np.zeros(0, dtype=int), -1
@@ -91,6 +115,8 @@ class Air:
         self._boxes = self.boxes()
         bodies = m.geom_bodyid[self._boxes]
         self._box_bodies, self._root = bodies, m.body_rootid[bodies]
+        first = m.body_jntadr[self._root]  # a severed leaf's slot hangs on a free joint
+        self._free = (first >= 0) & (m.jnt_type[np.maximum(first, 0)] == mujoco.mjtJoint.mjJNT_FREE)
         self._share = m.body_mass[bodies] / np.bincount(bodies)[bodies] if len(bodies) else \
             np.zeros(0)
         self._area = 4.0 * m.geom_size[self._boxes, 0] * m.geom_size[self._boxes, 1]
@@ -108,12 +134,26 @@ class Air:
         if len(self._boxes) == 0:
             return
         points = data.geom_xpos[self._boxes]
-        air = np.sum([field(points, world.time) for field in self.fields], axis=0)
+        each = [field(points, world.time) for field in self.fields]
+        air = np.sum(each, axis=0)
+        limit = np.full(len(points), np.inf)  # [m/s] the slowest limit of the fields blowing
+        for blown, field_limit in zip(each, self.limits, strict=True):
+            limit = np.where(np.any(blown != 0.0, axis=1), np.minimum(limit, field_limit()),
+                             limit)
         moving = np.flatnonzero(np.any(air != 0.0, axis=1))  # still air would only wake leaves
         if len(moving):
-            self._apply(moving, points[moving], air[moving])
+            held = self._apply(moving, points[moving], air[moving], limit[moving])
+            self._next = world.time + held
 
-    def _apply(self, k: np.ndarray, points: np.ndarray, air: np.ndarray) -> None:
+    def _apply(self, k: np.ndarray, points: np.ndarray, air: np.ndarray,
+               limit: np.ndarray) -> float:
+        """Applies the drag on boxes k; returns how long it is held [s].
+
+        `UPDATE_PERIOD`, or one physics step while a severed leaf's box is in air faster than
+        its limit: a force held for a period would carry a free blade far past the limit
+        before the next update, and one capped by that period's velocity change would be too
+        weak to free a blade that contacts hold (a retained leaf wedged in the cavity).
+        """
         data = self.world.data
         boxes, bodies = self._boxes[k], self._box_bodies[k]
         cvel = data.cvel[bodies]
@@ -121,10 +161,16 @@ class Air:
         u = air - velocity
         normal = data.geom_xmat[boxes][:, [2, 5, 8]]
         force = plate_drag(u, normal, self._area[k], self.density, self.drag_coefficient)
-        speed = np.sqrt(np.einsum("gi,gi->g", u, u))
+        fast = np.sqrt(np.einsum("gi,gi->g", air, air))
+        limit = np.where(self._free[k], limit, np.inf)  # a hinged leaf is held by its petiole
+        held = self.world.timestep if np.any(fast > limit) else UPDATE_PERIOD
+        gain = air * np.minimum(1.0, limit / np.maximum(fast, 1e-12))[:, None] - velocity
+        speed = np.sqrt(np.einsum("gi,gi->g", gain, gain))
         size = np.sqrt(np.einsum("gi,gi->g", force, force))
-        cap = self._share[k] * speed / UPDATE_PERIOD
+        cap = np.where(np.einsum("gi,gi->g", force, gain) > 0.0,
+                       self._share[k] * speed / held, 0.0)
         force *= np.minimum(1.0, cap / np.maximum(size, 1e-12))[:, None]
         torque = _cross(points - data.xipos[bodies], force)
         self._bodies, self._wrench = bodies, np.column_stack([force, torque])
         np.add.at(data.xfrc_applied, bodies, self._wrench)
+        return held

@@ -128,7 +128,8 @@ def install_physics(world: World, leaves: LeafRegistry, ee: str, setting: str,
     if ee == "pneumatic":
         physics.suction = Suction(world, plant, tool, leaves, config.suction,
                                   config.air_density)
-        air.add(physics.suction.field)
+        air.add(physics.suction.cavity_field, physics.suction.speed_limit)
+        air.add(physics.suction.front_field)
     wind = config.wind_in(setting)
     if wind is not None:
         centres = leaves.poses(world.data)[0]

@@ -33,11 +33,26 @@ duct mouth near the back wall as a hemispherical sink Q / (2 pi r^2).
 Purge: the duct is switched to the compressed-air supply (the tank that drives the piston) and
 blows out through it: choked flow through the mouth, m = C_d A p0 sqrt(gamma / (R T)) (2 /
 (gamma + 1))^((gamma + 1) / (2 (gamma - 1))) at the supply's absolute pressure p0, 2200 L/min of
-free air at 0.7 MPa, reversing the field.
+free air at 0.7 MPa. Blowing is not suction reversed: a blast keeps its direction, where a sink
+draws from all round. It leaves the mouth as a round jet along the cavity's axis, at the mouth's
+speed Q / A within the bore's radius and falling as 6.2 d / x beyond six bore diameters
+(Rajaratnam 1976, Turbulent Jets, the centreline of a round jet; the spread of the jet is left
+out), in the cavity's plug flow Q / A_cavity toward the opening, and out of the opening as a jet
+along its axis over the opening's outline, falling the same way with the opening's short side
+for d.
+
+Speed: while the purge blows, the cavity's air carries a severed leaf's blade at most
+`SPEED_LIMIT` (numerical, `airflow.Air.add`). The jet leaves the duct mouth at about 600 m/s; a
+blade lying on the mouth was thrown across the cavity's 20 mm width, walls and all, within one
+4 ms physics step, and spun up until its physics diverged (bench trial 20 of the pneumatic
+preset, seed 0). At 2 m/s a step moves a blade 8 mm, and the purge still blows a retained leaf
+out of the 112 mm cavity within the firmware's 300 ms; out of the opening its jet throws the
+leaf clear of the tool. A hinged leaf, held by its petiole, is not limited.
 
 `SEAL_GAP` and `LEAK` are reconstructions (a blade is not airtight on a printed duct mouth),
-`HOLD_WEIGHTS` is numerical; the source's numbers are `sim.config.SuctionConfig`'s, the opening
-and the duct's bore the asset's (`assets/ee_pneumatic/README.md`, "Suction").
+`HOLD_WEIGHTS` and `SPEED_LIMIT` are numerical; the source's numbers are
+`sim.config.SuctionConfig`'s, the opening and the duct's bore the asset's
+(`assets/ee_pneumatic/README.md`, "Suction").
 """
 
 from __future__ import annotations
@@ -55,7 +70,9 @@ LEAK = 0.1  # [-] share of a covered orifice's area that still passes air
 FLOW_PERIOD = 0.02  # [s] flow and pressure re-solved at 50 Hz, as the drag (`airflow`)
 CURTAIN_POINTS = 24  # points round the mouth's curtain, at two heights
 HOLD_WEIGHTS = 10.0  # [-] the pressure's hold on a blade is capped at ten times its weight
+SPEED_LIMIT = 2.0  # [m/s] the cavity's air carries a severed blade no faster (numerical)
 GRAVITY = 9.81  # [m/s^2]
+JET_DECAY = 6.2  # [-] a jet's centreline speed, u0 min(1, 6.2 d / x) (Rajaratnam 1976)
 REACH = 0.2  # [m] beyond this from the opening the inflow is under 0.1 m/s: left out
 AMBIENT = (101325.0, 293.0)  # [Pa], [K]
 GAMMA, R_AIR = 1.4, 287.0  # air: heat capacity ratio [-], gas constant [J/(kg K)]
@@ -148,6 +165,10 @@ class Suction:
         self._next, self.covered, self.opening_covered = 0.0, 0.0, 0.0
         self._bodies, self._wrench = np.zeros(0, dtype=int), np.zeros((0, 6))
         self.plant.set_suction(self.config.enabled)
+
+    def speed_limit(self) -> float:
+        """How fast the cavity's air may carry a severed blade now [m/s] (see the note)."""
+        return SPEED_LIMIT if self.plant.suction_state() < 0 else np.inf
 
     def flow(self) -> float:
         """The flow through the duct now [m^3/s] (magnitude): suction, or a purge's blast."""
@@ -286,7 +307,18 @@ class Suction:
         return float(np.mean(hits.any(axis=0)))
 
     def field(self, points: np.ndarray, time: float) -> np.ndarray:
-        """Air velocity (G, 3) [m/s] at world points (an `airflow.AirField`)."""
+        """Air velocity (G, 3) [m/s] at world points (an `airflow.AirField`): both parts."""
+        return self._field(points, (self._front, self._inside))
+
+    def front_field(self, points: np.ndarray, time: float) -> np.ndarray:
+        """The air in front of the nose (G, 3) [m/s] at world points (an `airflow.AirField`)."""
+        return self._field(points, (self._front,))
+
+    def cavity_field(self, points: np.ndarray, time: float) -> np.ndarray:
+        """The air inside the cavity (G, 3) [m/s] at world points (an `airflow.AirField`)."""
+        return self._field(points, (self._inside,))
+
+    def _field(self, points: np.ndarray, parts) -> np.ndarray:
         state = self.plant.suction_state()
         out = np.zeros_like(points)
         if state == 0:
@@ -298,14 +330,36 @@ class Suction:
         near = np.einsum("gi,gi->g", local, local) < REACH**2
         if np.any(near):
             local = local[near]
-            out[near] = (self._front(local, q, c) + self._inside(local, q, c)) @ R.T
+            out[near] = np.sum([part(local, q, c) for part in parts], axis=0) @ R.T
+        return out
+
+    def _jet(self, local: np.ndarray, q: float, c, plug: np.ndarray) -> np.ndarray:
+        """The purge's round jet along the duct's axis from its mouth, in the cavity's plug."""
+        a = self.tool.duct_radius
+        along = np.maximum(local[:, 2] + c.depth, 1e-9)  # [m] from the mouth
+        core = np.minimum(1.0, JET_DECAY * 2.0 * a / along)
+        speed = np.maximum(q / self.port_area * core, plug[:, 2])
+        out = plug.copy()
+        within = np.hypot(local[:, 0], local[:, 1]) < a
+        out[within, 2] = speed[within]
         return out
 
     def _front(self, local: np.ndarray, q: float, c) -> np.ndarray:
-        """In front of the nose: the flanged opening's sinks, each Q / K over a hemisphere."""
+        """In front of the nose: the flanged opening's sinks, each Q / K over a hemisphere.
+
+        A purge's blast leaves as a jet out of the opening along its axis instead.
+        """
         front = local[:, 2] >= 0.0
         out = np.zeros_like(local)
         if not np.any(front):
+            return out
+        if q < 0:  # a blast leaves as a jet along the axis (blowing keeps its direction)
+            p = local[front]
+            within = (np.abs(p[:, 0]) <= c.half_x) & (np.abs(p[:, 1]) <= c.half_y)
+            decay = np.minimum(1.0, JET_DECAY * 2.0 * c.half_y / np.maximum(p[:, 2], 1e-9))
+            jet = np.zeros_like(p)
+            jet[:, 2] = np.where(within, -q / self.opening_area * decay, 0.0)
+            out[front] = jet
             return out
         sinks = np.column_stack([self._face, np.zeros(len(self._face))])
         r = local[front][:, None, :] - sinks[None]  # (G, K, 3)
@@ -318,6 +372,8 @@ class Suction:
         inside = self.tool.inside_chamber(local)
         plug = np.zeros_like(local)
         plug[:, 2] = -q / (4.0 * c.inner_x * c.inner_y)
+        if q < 0:
+            return np.where(inside[:, None], self._jet(local, -q, c, plug), 0.0)
         to_port = local - np.array([0.0, 0.0, -c.depth])
         r = np.maximum(np.linalg.norm(to_port, axis=1), 1e-4)
         open_area = self.port_area * (1.0 - (1.0 - LEAK) * self.covered) if q > 0 else \

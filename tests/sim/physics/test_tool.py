@@ -11,6 +11,7 @@ from hardware.endeffector import CommandRejected
 from sim.config import PhysicsConfig
 from sim.drivers.firmware_io import PA_PER_PSI
 from sim.physics.capture import measure_capture
+from sim.physics.suction import SPEED_LIMIT
 from sim.testbed import build_testbed, cut_when_ready, hanging_leaf, twig
 from sim.tree import LeafSpec
 
@@ -219,6 +220,46 @@ def test_a_purge_blows_the_retained_leaf_out_of_the_cavity():
     bed.end_effector.purge()
     bed.world.sleep(1.0)
     assert len(bed.physics.plant.retained_leaves()) == 0
+
+
+def test_a_purge_blows_a_leaf_lying_on_the_duct_mouth_out_at_a_bounded_speed():
+    """The retained leaf moved along the cavity until its deepest box lies 1.5 mm off the back
+    wall on the duct's axis, as bench trial 20 of the pneumatic preset had one: the purge's
+    jet there is 600 m/s. Before the cavity's air had a speed limit this diverged."""
+    bed, start, end = SCENES["clean"].build("pneumatic")
+    assert bed.attempt(0, start, end).retained
+    model, data, tool = bed.world.model, bed.world.data, bed.physics.tool
+    slot = bed.leaves.pool.ids[int(np.flatnonzero(bed.leaves.pool.leaf_of_slot >= 0)[0])]
+    boxes = list(slot.boxes)
+    local = tool.to_opening(data, data.geom_xpos[boxes])
+    deep = local[np.argmin(local[:, 2])]
+    shift = np.array([-deep[0], -deep[1], 0.0015 - tool.chamber.depth - deep[2]])
+    adr = model.jnt_qposadr[slot.free]
+    data.qpos[adr:adr + 3] += data.site_xmat[tool.opening].reshape(3, 3) @ shift
+    mujoco.mj_forward(model, data)
+    bodies = sorted({int(model.geom_bodyid[g]) for g in boxes})
+    mass = model.body_mass[bodies]
+    fastest = [0.0]  # [m/s] the leaf's centre of mass while it is wholly in the cavity
+
+    def measure(world):
+        if tool.inside_chamber(tool.to_opening(data, data.geom_xpos[boxes])).all():
+            cvel = data.cvel[bodies]  # about the root's subtree centre of mass
+            offset = data.xipos[bodies] - data.subtree_com[model.body_rootid[bodies]]
+            velocity = mass @ (cvel[:, 3:] + np.cross(cvel[:, :3], offset)) / mass.sum()
+            fastest[0] = max(fastest[0], float(np.linalg.norm(velocity)))
+
+    bed.world.add_hook(after=measure)
+    bed.end_effector.purge()
+    bed.world.sleep(1.0)
+    assert len(bed.physics.plant.retained_leaves()) == 0
+    # The limit bounds each box's push; the fold's swing and the walls add (3.2 m/s here).
+    assert 0.5 < fastest[0] < 2.0 * SPEED_LIMIT
+
+
+def test_an_air_field_needs_a_positive_speed_limit(leaf):
+    bed = _bed("pneumatic", leaf, firmware=False)
+    with pytest.raises(ValueError, match="speed limit must be > 0"):
+        bed.physics.air.add(bed.physics.suction.field, 0.0)
 
 
 def test_wind_sways_the_hinged_leaves_the_same_way_for_the_same_seed(leaf):
