@@ -113,6 +113,11 @@ def _rectangle(half_x: float, half_y: float, n: int = 4) -> np.ndarray:
     return np.column_stack([x.ravel(), y.ravel()])
 
 
+def _jet_decay(width: float, along: np.ndarray) -> np.ndarray:
+    """A jet's centreline speed over its exit speed at `along` [m] from an outlet `width` wide."""
+    return np.minimum(1.0, JET_DECAY * width / np.maximum(along, 1e-9))
+
+
 def series_flow(config: SuctionConfig, mouth: float, opening: float,
                 density: float) -> tuple[float, float, float]:
     """The source drawing through the opening and the duct mouth in series (two orifices).
@@ -306,10 +311,6 @@ class Suction:
         hits = self._covering(boxes, self.tool.suction_port, self._mouth, 0.0, SEAL_GAP)
         return float(np.mean(hits.any(axis=0)))
 
-    def field(self, points: np.ndarray, time: float) -> np.ndarray:
-        """Air velocity (G, 3) [m/s] at world points (an `airflow.AirField`): both parts."""
-        return self._field(points, (self._front, self._inside))
-
     def front_field(self, points: np.ndarray, time: float) -> np.ndarray:
         """The air in front of the nose (G, 3) [m/s] at world points (an `airflow.AirField`)."""
         return self._field(points, (self._front,))
@@ -336,9 +337,8 @@ class Suction:
     def _jet(self, local: np.ndarray, q: float, c, plug: np.ndarray) -> np.ndarray:
         """The purge's round jet along the duct's axis from its mouth, in the cavity's plug."""
         a = self.tool.duct_radius
-        along = np.maximum(local[:, 2] + c.depth, 1e-9)  # [m] from the mouth
-        core = np.minimum(1.0, JET_DECAY * 2.0 * a / along)
-        speed = np.maximum(q / self.port_area * core, plug[:, 2])
+        speed = np.maximum(q / self.port_area * _jet_decay(2.0 * a, local[:, 2] + c.depth),
+                           plug[:, 2])
         out = plug.copy()
         within = np.hypot(local[:, 0], local[:, 1]) < a
         out[within, 2] = speed[within]
@@ -356,9 +356,9 @@ class Suction:
         if q < 0:  # a blast leaves as a jet along the axis (blowing keeps its direction)
             p = local[front]
             within = (np.abs(p[:, 0]) <= c.half_x) & (np.abs(p[:, 1]) <= c.half_y)
-            decay = np.minimum(1.0, JET_DECAY * 2.0 * c.half_y / np.maximum(p[:, 2], 1e-9))
             jet = np.zeros_like(p)
-            jet[:, 2] = np.where(within, -q / self.opening_area * decay, 0.0)
+            jet[:, 2] = np.where(within, -q / self.opening_area
+                                 * _jet_decay(2.0 * c.half_y, p[:, 2]), 0.0)
             out[front] = jet
             return out
         sinks = np.column_stack([self._face, np.zeros(len(self._face))])

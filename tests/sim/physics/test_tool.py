@@ -259,7 +259,7 @@ def test_a_purge_blows_a_leaf_lying_on_the_duct_mouth_out_at_a_bounded_speed():
 def test_an_air_field_needs_a_positive_speed_limit(leaf):
     bed = _bed("pneumatic", leaf, firmware=False)
     with pytest.raises(ValueError, match="speed limit must be > 0"):
-        bed.physics.air.add(bed.physics.suction.field, 0.0)
+        bed.physics.air.add(bed.physics.suction.cavity_field, 0.0)
 
 
 def test_wind_sways_the_hinged_leaves_the_same_way_for_the_same_seed(leaf):
