@@ -170,13 +170,14 @@ def build_testbed(ee: str, leaves: list[LeafSpec], branches: list[Branch],
     """
     root = mjcf.RootElement(model="testbed")
     timestep = SceneConfig().timestep  # the twin's step, so the testbed has its physics
-    root.option.timestep = timestep
-    root.option.integrator = "implicitfast"
     root.option.flag.sleep = "enable"
     add_backdrop(root, "floor", size=[3, 3, 0.1], texrepeat=[8, 8])
     root.worldbody.add("light", name="sun", pos=[0.5, -0.5, 2.0], dir=[-0.2, 0.2, -1.0],
                        directional=True)
     _carriage(root, ee)
+    # after the tool: its asset's own option (a 2 ms step) would replace the twin's
+    root.option.timestep = timestep
+    root.option.integrator = "implicitfast"
     tree = TreeSpec(TreeConfig.indoor(), tuple(branches), tuple(leaves), None)
     every = np.ones(len(leaves), dtype=bool)
     add_tree(root, tree, np.zeros(3), 0.0, every, n_hinged=len(leaves), n_pool=len(leaves),

@@ -59,10 +59,6 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                             a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]])
 
 
-def _constant(value: float) -> Callable[[], float]:
-    return lambda: value
-
-
 class Air:
     """Drag of the sum of some air fields on the blades of the hinged and severed leaves."""
 
@@ -71,29 +67,25 @@ class Air:
         self.world, self.leaves = world, leaves
         self.density, self.drag_coefficient = density, drag_coefficient
         self.fields: list[AirField] = []
-        self.limits: list[Callable[[], float]] = []  # [m/s] each field's limit now
+        self.limits: list[float] = []  # [m/s] each field's speed limit
         self._next = 0.0
         self._bodies = np.zeros(0, dtype=int)
         self._wrench = np.zeros((0, 6))
         self._version = -1
         world.add_hook(before=self._before, on_reset=self._reset)
 
-    def add(self, field: AirField, speed_limit: float | Callable[[], float] = np.inf) -> None:
+    def add(self, field: AirField, speed_limit: float = np.inf) -> None:
         """Adds a field; the air's velocity is the sum of all.
 
         Args:
             field: the air field.
             speed_limit: where this field blows, the air carries a severed leaf's blade no
-                faster [m/s]; a function of nothing for a limit that changes (asked at each
-                update).
+                faster [m/s].
         """
-        if not callable(speed_limit):
-            if not speed_limit > 0:
-                raise ValueError(f"an air field's speed limit must be > 0 m/s, got "
-                                 f"{speed_limit}")
-            speed_limit = _constant(float(speed_limit))
+        if not speed_limit > 0:
+            raise ValueError(f"an air field's speed limit must be > 0 m/s, got {speed_limit}")
         self.fields.append(field)
-        self.limits.append(speed_limit)
+        self.limits.append(float(speed_limit))
 
     def _reset(self) -> None:
         self._next, self._bodies, self._version = 0.0, np.zeros(0, dtype=int), -1
@@ -138,7 +130,7 @@ class Air:
         air = np.sum(each, axis=0)
         limit = np.full(len(points), np.inf)  # [m/s] the slowest limit of the fields blowing
         for blown, field_limit in zip(each, self.limits, strict=True):
-            limit = np.where(np.any(blown != 0.0, axis=1), np.minimum(limit, field_limit()),
+            limit = np.where(np.any(blown != 0.0, axis=1), np.minimum(limit, field_limit),
                              limit)
         moving = np.flatnonzero(np.any(air != 0.0, axis=1))  # still air would only wake leaves
         if len(moving):

@@ -21,7 +21,7 @@ from sim.physics.coverage import leaves_along, leaves_near
 from sim.physics.cut import CutDetector
 from sim.physics.ledger import ContactLedger
 from sim.physics.plant import ToolPlant
-from sim.physics.suction import Suction
+from sim.physics.suction import SPEED_LIMIT, Suction
 from sim.physics.tool import ToolGeometry
 from sim.physics.wind import GustField
 from sim.world import World
@@ -128,7 +128,7 @@ def install_physics(world: World, leaves: LeafRegistry, ee: str, setting: str,
     if ee == "pneumatic":
         physics.suction = Suction(world, plant, tool, leaves, config.suction,
                                   config.air_density)
-        air.add(physics.suction.cavity_field, physics.suction.speed_limit)
+        air.add(physics.suction.cavity_field, SPEED_LIMIT)
         air.add(physics.suction.front_field)
     wind = config.wind_in(setting)
     if wind is not None:

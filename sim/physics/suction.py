@@ -41,13 +41,17 @@ out), in the cavity's plug flow Q / A_cavity toward the opening, and out of the 
 along its axis over the opening's outline, falling the same way with the opening's short side
 for d.
 
-Speed: while the purge blows, the cavity's air carries a severed leaf's blade at most
-`SPEED_LIMIT` (numerical, `airflow.Air.add`). The jet leaves the duct mouth at about 600 m/s; a
-blade lying on the mouth was thrown across the cavity's 20 mm width, walls and all, within one
-4 ms physics step, and spun up until its physics diverged (bench trial 20 of the pneumatic
-preset, seed 0). At 2 m/s a step moves a blade 8 mm, and the purge still blows a retained leaf
-out of the 112 mm cavity within the firmware's 300 ms; out of the opening its jet throws the
-leaf clear of the tool. A hinged leaf, held by its petiole, is not limited.
+Speed: the cavity's air carries a severed leaf's blade at most `SPEED_LIMIT`, drawing in or
+blowing out (numerical, `airflow.Air.add`). The purge's jet leaves the duct mouth at about
+600 m/s; a blade lying on the mouth was thrown across the cavity's 20 mm width, walls and all,
+within one 4 ms physics step, and spun up until its physics diverged (bench trial 20 of the
+pneumatic preset, seed 0). The suction's inflow through the opening is about 6 m/s: at the
+twin's 4 ms step the severed leaf of the clean test scene, drawn in, put its tip 9.6 mm past
+the inner face of the cavity's 4 mm bottom wall, where the suction holds a box outside the
+cavity. At 2 m/s a step moves a blade 8 mm and it rests against the wall; the purge still
+blows a retained leaf out of the 112 mm cavity within the firmware's 300 ms, and out of the
+opening its jet throws the leaf clear of the tool. A hinged leaf, held by its petiole, is not
+limited.
 
 `SEAL_GAP` and `LEAK` are reconstructions (a blade is not airtight on a printed duct mouth),
 `HOLD_WEIGHTS` and `SPEED_LIMIT` are numerical; the source's numbers are
@@ -170,10 +174,6 @@ class Suction:
         self._next, self.covered, self.opening_covered = 0.0, 0.0, 0.0
         self._bodies, self._wrench = np.zeros(0, dtype=int), np.zeros((0, 6))
         self.plant.set_suction(self.config.enabled)
-
-    def speed_limit(self) -> float:
-        """How fast the cavity's air may carry a severed blade now [m/s] (see the note)."""
-        return SPEED_LIMIT if self.plant.suction_state() < 0 else np.inf
 
     def flow(self) -> float:
         """The flow through the duct now [m^3/s] (magnitude): suction, or a purge's blast."""

@@ -92,7 +92,7 @@ SCENES = {
     # it into the target, which swings off the opening (the pneumatic tool's suction off: it
     # draws the target back in, `test_tool`'s suction tests)
     "pushed_away": OutcomeScene("not_captured", (_target(), tilted_leaf(1, [0, 0.03, H - 0.1],
-                                                                       0.4)),
+                                                                       0.5)),
                                 cause="pushed_away",
                                 physics={"pneumatic": PhysicsConfig(
                                     suction=SuctionConfig(enabled=False))}),

@@ -8,7 +8,7 @@ from outcome_scenes import SCENES, TWIG, H
 from control.geometry import mat_to_quat
 from control.interfaces import EndEffector, EndEffectorState
 from hardware.endeffector import CommandRejected
-from sim.config import PhysicsConfig
+from sim.config import PhysicsConfig, SceneConfig
 from sim.drivers.firmware_io import PA_PER_PSI
 from sim.physics.capture import measure_capture
 from sim.physics.suction import SPEED_LIMIT
@@ -211,6 +211,38 @@ def test_a_blade_across_the_duct_mouth_clogs_the_suction(leaf):
                                                              [-1.0, 0, 0]]))  # edge-on
     mujoco.mj_forward(world.model, world.data)
     assert suction.mouth_covered() < 0.1
+
+
+def _deepest_into_a_wall(limit: float | None) -> float:
+    """How far the clean scene's retained leaf's boxes went past the cavity's side walls'
+    inner faces [m], the suction drawing it in at the twin's step (None: the twin's limit)."""
+    bed, start, end = SCENES["clean"].build("pneumatic")
+    assert bed.world.timestep == SceneConfig().timestep
+    if limit is not None:
+        bed.physics.air.limits[bed.physics.air.fields.index(bed.physics.suction.cavity_field)] \
+            = limit
+    tool, data, pool = bed.physics.tool, bed.world.data, bed.leaves.pool
+    deepest = [0.0]
+
+    def measure(world):
+        for ids in (ids for ids, i in zip(pool.ids, pool.leaf_of_slot, strict=True) if i >= 0):
+            local = tool.to_opening(data, data.geom_xpos[list(ids.boxes)])
+            past = np.abs(local[:, 1]) - tool.chamber.inner_y
+            within = (local[:, 2] < 0.0) & (np.abs(local[:, 0]) < tool.chamber.inner_x)
+            if within.any():
+                deepest[0] = max(deepest[0], float(past[within].max()))
+
+    bed.world.add_hook(after=measure)
+    record = bed.attempt(0, start, end)
+    assert record.outcome == "clean" and record.retained
+    return deepest[0]
+
+
+def test_the_suction_draws_a_severed_leaf_in_no_faster_than_the_cavitys_walls_hold_it():
+    # a box lies against a wall: its half thickness and the contact's give, about a millimetre
+    assert _deepest_into_a_wall(None) < 0.0015
+    # drawn in at the inflow's 6 m/s, a box passes the 4 mm bottom wall
+    assert _deepest_into_a_wall(np.inf) > 0.005
 
 
 def test_a_purge_blows_the_retained_leaf_out_of_the_cavity():
