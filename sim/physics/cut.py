@@ -51,22 +51,22 @@ MIN_HALF_BAND = 0.001
 # stiffening the tool's other joints.
 FRICTION_SOLREF = (0.004, 1.0)
 FRICTION_SOLIMP = (0.999, 0.999, 0.001, 0.5, 2.0)
-# Per tool: whether the razor's push moves the leaf (a static leaf never moves). The piston's
-# edge meets a petiole at about 0.6 m/s, and the twin's leaf is rigid from its petiole to the
-# fold: pushed there, its blade swings out about three times as fast (2 m/s) and passes the
-# cavity's 4 mm walls (measured: in the test scene `past_the_meeting_line` the severed leaf
-# went 6 mm into the bottom wall and on into the piston's cylinder). A real petiole bends under
-# the edge instead. Three ways to hold the blade were measured with the purge's jet, in the
-# golden bench (unpushed: 14 of 18 viable leaves captured). The wood's stiff contact on the
-# chamber's walls: 7 of 19, the stiff walls pushing the leaves in front of the tool away. The
-# stiff contact on the pushed and the severed leaves only: 7 of 12, and at the 4 ms step
-# severed leaves still ended outside the walls. A push bounded so that no box of the leaf
-# crosses a quarter of a wall in one step: every severed leaf stays in the cavity, but the
-# pushed ones come to rest wedged across its 20 mm rather than on the back wall, and trial 0
-# took in no leaf after its fifth retained one (9 of 20); in `leaftwin capture-cut --ee
-# pneumatic` (20 attempts) the flow with three retained leaves then fell 10 % (unpushed:
-# 54.5 %). So the pneumatic tool's leaves are cut where they lie; the electrical gate (about
-# 0.05 m/s at the edge) pushes them.
+# Per tool: whether the razor's push moves the leaf (a static leaf never moves). The piston's edge
+# meets a petiole at about 0.6 m/s, and the twin's leaf is rigid from its petiole to the fold:
+# pushed there, its blade swings out about three times as fast (2 m/s) and passes the cavity's 4 mm
+# walls (measured in the test scene `past_the_meeting_line`, then stepped at 2 ms: the severed leaf
+# went 6 mm into the bottom wall and on into the piston's cylinder). A real petiole bends under the
+# edge instead. Three ways to hold the blade were measured with the purge's jet, before the
+# suction's speed limit (`sim.physics.suction`), in the golden bench (unpushed then: 14 of 18 viable
+# leaves captured). The wood's stiff contact on the chamber's walls: 7 of 19, the stiff walls
+# pushing the leaves in front of the tool away. The stiff contact on the pushed and the severed
+# leaves only: 7 of 12, and severed leaves still ended outside the walls. A push bounded so that no
+# box of the leaf crosses a quarter of a wall in one step: every severed leaf stays in the cavity,
+# but the pushed ones come to rest wedged across its 20 mm rather than on the back wall, and trial 0
+# took in no leaf after its fifth retained one (9 of 20); in `leaftwin capture-cut --ee pneumatic`
+# (20 attempts) the flow with three retained leaves then fell 10 % (unpushed: 54.5 %). So the
+# pneumatic tool's leaves are cut where they lie; the electrical gate (about 0.05 m/s at the edge)
+# pushes them.
 PUSHES = {"electrical": True, "pneumatic": False}
 
 
