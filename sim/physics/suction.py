@@ -46,8 +46,8 @@ blowing out (numerical, `airflow.Air.add`). The purge's jet leaves the duct mout
 600 m/s; a blade lying on the mouth was thrown across the cavity's 20 mm width, walls and all,
 within one 4 ms physics step, and spun up until its physics diverged (bench trial 20 of the
 pneumatic preset, seed 0). The suction's inflow through the opening is about 6 m/s: at the
-twin's 4 ms step the severed leaf of the clean test scene, drawn in, put its tip 9.6 mm past
-the inner face of the cavity's 4 mm bottom wall, where the suction holds a box outside the
+twin's 4 ms step the severed leaf of the clean test scene, drawn in, put a box 9.6 mm past the
+inner face of the cavity's 4 mm bottom wall, and the suction held it there, outside the
 cavity. At 2 m/s a step moves a blade 8 mm and it rests against the wall; the purge still
 blows a retained leaf out of the 112 mm cavity within the firmware's 300 ms, and out of the
 opening its jet throws the leaf clear of the tool. A hinged leaf, held by its petiole, is not
