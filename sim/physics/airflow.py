@@ -8,10 +8,11 @@ a leaf's swing (4-12 Hz), so they are recomputed every `UPDATE_PERIOD` and held 
 held force is capped at what would bring the box to the air's speed within that period, so
 fast air on a light blade cannot overshoot (an explicit drag would go unstable there).
 
-A field may carry free blades at most at a speed limit (`Air.add`; the purge's blast in the
-tool's cavity, `sim.physics.suction.SPEED_LIMIT`): where it blows faster, the drag on a severed
-leaf's box is re-solved every physics step and capped at what brings the box to the limited air
-within that step. A hinged leaf is held by its petiole, so its drag is left whole.
+A field may carry free blades at most at a speed limit (`Air.add`; the air in the tool's
+cavity, drawn in or blown out, `sim.physics.suction.SPEED_LIMIT`): where it blows faster, the
+drag on a severed leaf's box is re-solved every physics step and capped at what brings the box
+to the limited air within that step. A hinged leaf is held by its petiole, so its drag is left
+whole.
 
 Skin friction coefficient: Blasius' laminar flat plate at the blade's Reynolds number
 (u L / nu ~ 10^3-10^4): 1.328 / sqrt(Re) ~ 0.013-0.04 per face, so C_f = 0.05 for both faces
